@@ -15,7 +15,7 @@ as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; elif command -v sudo >/dev/null;
 # types jar; python3-apriltag is the tag detector and brings libapriltag3,
 # whose apriltag_to_image draws the tag bitmaps the simulator puts on walls.
 PACKAGES=(liblcm-java libjchart2d-java openjdk-17-jdk-headless python3-apriltag
-          python3-venv python3-dev xvfb espeak-ng iproute2 procps)
+          python3-venv python3-dev xvfb espeak-ng iproute2 procps gcc)
 missing=()
 for p in "${PACKAGES[@]}"; do dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p"); done
 if [ ${#missing[@]} -gt 0 ]; then

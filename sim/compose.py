@@ -18,6 +18,8 @@ import itertools
 import math
 import os
 
+from procs.geometry import wrap_angle
+
 from .simulator import Simulator
 
 _channels = itertools.count()
@@ -40,8 +42,7 @@ def steer(pose, goal, speed: float = 1.0) -> tuple[float, float]:
     """(v, omega) of a proportional heading controller towards goal: turn
     on the spot when more than 0.6 rad off, slow down in proportion to the
     heading error otherwise."""
-    err = math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - pose[2]
-    err = (err + math.pi) % (2 * math.pi) - math.pi
+    err = wrap_angle(math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - pose[2])
     return (speed * max(0.0, math.cos(err)) if abs(err) < 0.6 else 0.0), 2.0 * err
 
 

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drivers.can_motor.kinematics import DriveLimits, integrate_odometry, limit_command, ramp_command, wrap_angle
+from drivers.can_motor.kinematics import DriveLimits, integrate_odometry, limit_command, ramp_command
+from procs.geometry import wrap_angle
 
 from .floorgrid import build_grid
 

@@ -43,7 +43,7 @@ class SimMotorController(FakeMotorController):
         self.physics.set_wheel_speeds(*self.wheel_speed)
 
     def ticks(self) -> tuple[int, int]:
-        left, right = self.physics.wheel_angles()
+        left, right = self.physics.wheel_angles(self._t)     # _t: the time of this step
         return math.floor(left * self.counts_per_rad), math.floor(right * self.counts_per_rad)
 
     def frame_signals(self, name: str) -> dict:

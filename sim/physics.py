@@ -26,6 +26,10 @@ from .scene import CHAIR_GROUP, FLOOR_GROUP, WORLD_GROUP, build_collision_world,
 
 #: per wheel, N m: enough for 1.5 m/s^2 with 120 kg on 0.17 m wheels, and to climb a 1:12 ramp
 WHEEL_TORQUE = 40.0
+#: steps per second: at 50 Hz a straight drive, arcs and a wall stop end within a centimetre of
+#: 100 Hz (tests/test_sim_drive.py) for half the CPU; the motor controller still runs at its
+#: encoder frames' 100 Hz, reading the wheels between steps at their speeds (wheel_angles)
+PHYSICS_HZ = 50.0
 WHEEL_FRICTION = 2.0
 CASTER_LINKS = ("front_left_caster", "front_right_caster", "rear_left_caster", "rear_right_caster")
 
@@ -47,14 +51,14 @@ def quiet_stdout():
 
 
 class PhysicsChair:
-    def __init__(self, world, spec: dict, start_pose, physics_hz: float = 100.0, gui: bool = False):
+    def __init__(self, world, spec: dict, start_pose, physics_hz: float = PHYSICS_HZ, gui: bool = False):
         with quiet_stdout():
             self.pb = bullet_client.BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
         pb = self.pb
         self.dt = 1.0 / physics_hz
         pb.setGravity(0, 0, -9.81)
-        # one solver pass per step: at 100 Hz a straight drive and a turn on the
-        # spot match their two-substep results within millimetres
+        # one solver pass per step: at 50 Hz a straight drive and a turn on the
+        # spot match their results at 100 Hz within millimetres
         pb.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSubSteps=1, deterministicOverlappingPairs=1)
         # headless, physics needs only collision shapes; with a window, the scene to look at
         if gui:
@@ -98,6 +102,7 @@ class PhysicsChair:
         for _ in range(20):
             pb.stepSimulation()
         self._pose = None
+        self.stepped_at = None            # clock time (s) of the last step()
 
     def set_wheel_speeds(self, left: float, right: float) -> None:
         """Rim speeds (m/s) the motors hold, torque permitting."""
@@ -106,9 +111,11 @@ class PhysicsChair:
             self._motors(targetVelocities=targets)
             self._targets = targets
 
-    def step(self) -> None:
+    def step(self, now: float) -> None:
+        """One physics step, taken at clock time now (s)."""
         self._step()
         self._pose = None
+        self.stepped_at = now
 
     def touching(self) -> bool:
         """The chair's body touches a wall or landmark."""
@@ -130,10 +137,13 @@ class PhysicsChair:
         lin, ang = self.pb.getBaseVelocity(self.body)
         return np.array(lin), np.array(ang)
 
-    def wheel_angles(self) -> tuple[float, float]:
-        """Wheel angles (rad), without the rest of wheel_state (the encoder reads them at 100 Hz)."""
-        left, right = self._joints()
-        return left[0], right[0]
+    def wheel_angles(self, at: float) -> tuple[float, float]:
+        """Wheel angles (rad) at clock time `at` (s): the last step's, turned
+        on at the wheels' speeds to `at`, as an encoder read between two
+        physics steps sees the wheels turning (it reads them at 100 Hz)."""
+        (left, w_left, *_), (right, w_right, *_) = self._joints()
+        ahead = 0.0 if self.stepped_at is None else at - self.stepped_at
+        return left + w_left * ahead, right + w_right * ahead
 
     def wheel_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Wheel angles (rad), angular speeds (rad/s) and motor torques (N m)."""

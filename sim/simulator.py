@@ -30,10 +30,14 @@ from pathlib import Path
 
 import numpy as np
 
-from chairlcm import pose_t, planar_lidar_t, tag_detection_list_t
+from chairlcm import planar_lidar_t, tag_detection_list_t
+
+from drivers.can_motor import protocol
+from drivers.can_motor.driver import pose_message
 
 from procs import channels
 from procs.chairspec import load_chair_spec
+from procs.geometry import yaw_of
 from procs.observer.images import gray_image_msg
 from procs.runtime import Process
 
@@ -51,24 +55,8 @@ GROUND_TRUTH_HZ = 50.0
 #: what lets it run two orders of magnitude faster than real time (benchmarks/sim_rtf.py)
 KINEMATIC_LIDAR = (10.0, 1.0)
 KINEMATIC_HZ = 50.0
-CONTACT_EVERY = 5          # physics steps between wall-contact checks (20 Hz at 100 Hz)
+CONTACT_HZ = 20.0          # wall-contact checks per second (a collision is counted once per touch)
 TAG_SET_HZ = 10.0
-
-
-def _yaw_quat(yaw: float) -> list[float]:
-    return [float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2))]
-
-
-def pose_msg(utime: int, pose, v: float = 0.0, omega: float = 0.0) -> pose_t:
-    x, y, yaw = pose
-    msg = pose_t()
-    msg.utime = int(utime)
-    msg.pos = [float(x), float(y), 0.0]
-    msg.vel = [float(v * np.cos(yaw)), float(v * np.sin(yaw)), 0.0]
-    msg.orientation = _yaw_quat(yaw)
-    msg.rotation_rate = [0.0, 0.0, float(omega)]
-    msg.accel = [0.0, 0.0, 0.0]
-    return msg
 
 
 def world_or_exit(name) -> World:
@@ -87,7 +75,7 @@ class Simulator(Process):
 
     def __init__(self, bus, clock, world: World | str | Path, fidelity: str = "full", seed: int = 0,
                  can_bus=None, start_pose=None, camera_size: tuple[int, int] | None = None,
-                 physics_hz: float = 100.0, gui: bool = False, tag_params: TagModelParams | None = None,
+                 physics_hz: float | None = None, gui: bool = False, tag_params: TagModelParams | None = None,
                  renderer: str = "raycast", lidar_rate: float | None = None, lidar_step_deg: float | None = None,
                  spec: dict | None = None, name: str | None = None):
         super().__init__(bus, clock, name=name)
@@ -135,8 +123,8 @@ class Simulator(Process):
             self.every(1.0 / KINEMATIC_HZ, self.kinematic_step, name="kinematic")
         else:
             from .motor_controller import SimMotorController
-            from .physics import PhysicsChair
-            self.physics = PhysicsChair(self.world, self.spec, self.start_pose, physics_hz, gui=gui)
+            from .physics import PHYSICS_HZ, PhysicsChair
+            self.physics = PhysicsChair(self.world, self.spec, self.start_pose, physics_hz or PHYSICS_HZ, gui=gui)
             self.controller = SimMotorController(can_bus, self.physics, self.spec)
             if fidelity == "full":
                 if renderer == "pybullet":
@@ -145,7 +133,10 @@ class Simulator(Process):
                 else:
                     from .raycast_camera import RaycastCamera
                     self.renderer = RaycastCamera(self.world, self.world_tags.tags)
+            self.contact_every = max(1, round(1.0 / (self.physics.dt * CONTACT_HZ)))
             self.every(self.physics.dt, self.physics_step, name="physics")
+            self.every(protocol.cycle_time_s(protocol.ENCODER), lambda: self.controller.step(self.clock.now()),
+                       name="motor_controller")
             if fidelity == "fast":
                 self.subscribe(channels.POSE, self.on_pose)
 
@@ -235,23 +226,20 @@ class Simulator(Process):
         self.chair.step(1.0 / KINEMATIC_HZ, target.v if target.enabled else 0.0,
                         target.omega if target.enabled else 0.0, stop_now=target.stop_now)
         self.counts["collisions"] += self.chair.collisions - before
-        self.publish(channels.POSE, pose_msg(self.clock.now_us(), self.chair.odom, self.chair.v, self.chair.omega))
+        self.publish(channels.POSE, pose_message(self.clock.now_us(), *self.chair.odom, self.chair.v, self.chair.omega))
 
     # -- physics ---------------------------------------------------------------
     def physics_step(self) -> None:
-        now = self.clock.now()
-        self.physics.step()
+        self.physics.step(self.clock.now())
         self.counts["physics_steps"] += 1
-        if self.counts["physics_steps"] % CONTACT_EVERY == 0:
+        if self.counts["physics_steps"] % self.contact_every == 0:
             # a collision is the moment the body first touches, not every step it stays in contact
             touching = self.physics.touching()
             self.counts["collisions"] += touching and not self._touching
             self._touching = touching
-        self.controller.step(now)
 
     def on_pose(self, channel, msg) -> None:
-        w, x, y, z = msg.orientation
-        self.odom_from_pose = np.array([msg.pos[0], msg.pos[1], np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
+        self.odom_from_pose = np.array([msg.pos[0], msg.pos[1], yaw_of(msg.orientation)])
 
     # -- outputs ---------------------------------------------------------------
     def publish_ground_truth(self) -> None:
@@ -261,7 +249,7 @@ class Simulator(Process):
         else:
             lin, ang = self.physics.velocity()
             v, omega = float(lin[0] * np.cos(pose[2]) + lin[1] * np.sin(pose[2])), float(ang[2])
-        self.publish(channels.SIM_GROUND_TRUTH, pose_msg(self.clock.now_us(), pose, v, omega))
+        self.publish(channels.SIM_GROUND_TRUTH, pose_message(self.clock.now_us(), *pose, v, omega))
 
     def publish_scan(self, lidar) -> None:
         msg = planar_lidar_t()

@@ -2,6 +2,7 @@
 import math
 
 import can
+import numpy as np
 import pytest
 
 from drivers.can_motor import protocol
@@ -118,6 +119,37 @@ def test_ticks_wrap_modulo_2_24():
 def test_out_of_range_setpoint_raises():
     with pytest.raises(Exception, match="LeftWheelSpeed"):
         setpoint(protocol.FrameEncoder(), left=40.0)
+
+
+def test_layouts_derived_from_the_dbc_encode_and_decode_as_cantools():
+    """The fast codec against cantools itself on random in-range values of
+    every signal of every frame, the ends of each range included, and the
+    strict range check at both ends."""
+    rng = np.random.default_rng(11)
+    for msg_def in protocol.database().messages:
+        layout = protocol.LAYOUTS[msg_def.frame_id]
+        for trial in range(300):
+            values = {}
+            for sig in msg_def.signals:
+                lo, hi = sig.minimum, sig.maximum
+                raw = int(rng.integers(round((lo - sig.offset) / sig.scale), round((hi - sig.offset) / sig.scale) + 1))
+                value = (lo, hi)[trial] if trial < 2 else raw * sig.scale + sig.offset
+                if trial % 3 == 2:            # between two raw steps: both round alike
+                    value = min(max(value + float(rng.uniform(-0.49, 0.49)) * sig.scale, lo), hi)
+                values[sig.name] = value
+            data = layout.encode(values)
+            assert data == msg_def.encode(values, scaling=True, strict=True), (msg_def.name, values)
+            ours, theirs = layout.decode(data), msg_def.decode(data, decode_choices=False, scaling=True)
+            assert ours.keys() == theirs.keys()
+            for name, value in theirs.items():
+                assert type(ours[name]) is type(value) and ours[name] == pytest.approx(value, abs=1e-12), name
+        for sig in msg_def.signals:
+            base = {s.name: s.minimum for s in msg_def.signals}
+            for bad in (sig.minimum - abs(sig.scale), sig.maximum + abs(sig.scale)):
+                with pytest.raises(ValueError, match=rf"{msg_def.name}: signal {sig.name} = .* outside its DBC range"):
+                    layout.encode({**base, sig.name: bad})
+    with pytest.raises(ValueError, match="EStop: missing signals EStopEngage; unknown signals Engage"):
+        protocol.LAYOUTS[protocol.FRAME_IDS[protocol.ESTOP]].encode({"Engage": 1, "AliveCounter": 0, "CRC": 0})
 
 
 def test_wheel_speeds_invert_body_velocity():

@@ -10,8 +10,10 @@ import pytest
 from chairlcm import drive_cmd_t
 from drivers.can_motor import protocol
 from procs import channels
+from procs.geometry import wrap_angle, yaw_of
 from procs.runtime import Composition
 from sim.compose import add_simulated_chair
+from sim.physics import PHYSICS_HZ
 from sim.simulator import Simulator
 
 
@@ -153,15 +155,12 @@ def test_kinematic_honours_estop_and_the_command_timeout():
         assert sim.chair.v == 0.0
 
 
-def test_wheels_do_not_slip_braking_into_a_turn():
-    """Encoder odometry (the CAN driver's POSE) follows the true heading
-    through a stop-and-turn and arcs both ways, in the open middle of the
-    lobby (touching a wall, wheels do slip): the wheels grip."""
-    def yaw(q):
-        w, x, y, z = q
-        return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+def _turning_drive(physics_hz=None):
+    """Straight, braking into a turn on the spot, arcs both ways, in the open
+    middle of the lobby: (true pose, odometry's final POSE, collisions)."""
+    kwargs = {} if physics_hz is None else {"physics_hz": physics_hz}
     with Composition() as comp:
-        sim = add_simulated_chair(comp, "stata_lobby", fidelity="fast", start_pose=[3.0, 3.0, 0.0])
+        sim = add_simulated_chair(comp, "stata_lobby", fidelity="fast", start_pose=[3.0, 3.0, 0.0], **kwargs)
         probe = comp.bus("probe")
         got = record(probe, channels.POSE)
         drive(comp, probe, 1.0, 0.0, 3.0)
@@ -169,8 +168,25 @@ def test_wheels_do_not_slip_braking_into_a_turn():
         drive(comp, probe, 0.6, -0.6, 2.0)     # an arc to the right
         drive(comp, probe, 0.6, 0.6, 2.0)      # and to the left
         drive(comp, probe, 0.0, 0.0, 1.0)
-        true_yaw = sim.true_pose()[2]
-        assert sim.counts["collisions"] == 0
-    odo_yaw = yaw(got[channels.POSE][-1].orientation)
-    assert abs(true_yaw) > 0.3                              # it did turn
-    assert abs((odo_yaw - true_yaw + math.pi) % (2 * math.pi) - math.pi) < 0.03
+        return sim.true_pose(), got[channels.POSE][-1], sim.counts["collisions"]
+
+
+def test_wheels_do_not_slip_braking_into_a_turn():
+    """Encoder odometry (the CAN driver's POSE) follows the true heading
+    through a stop-and-turn and arcs both ways (touching a wall, wheels do
+    slip): the wheels grip."""
+    true, odo, collisions = _turning_drive()
+    assert collisions == 0
+    assert abs(true[2]) > 0.3                              # it did turn
+    assert abs(wrap_angle(yaw_of(odo.orientation) - true[2])) < 0.03
+
+
+def test_physics_at_its_default_rate_drives_as_at_twice_the_rate():
+    """pybullet steps at sim.physics.PHYSICS_HZ (the motor controller at its
+    100 Hz regardless): the same drive at twice the rate ends within a few
+    centimetres and a degree."""
+    assert PHYSICS_HZ == 50.0
+    coarse, fine = _turning_drive(), _turning_drive(2 * PHYSICS_HZ)
+    assert np.hypot(*(coarse[0][:2] - fine[0][:2])) < 0.05
+    assert abs(wrap_angle(coarse[0][2] - fine[0][2])) < math.radians(1.0)
+    assert np.hypot(*(np.subtract(coarse[1].pos[:2], fine[1].pos[:2]))) < 0.05

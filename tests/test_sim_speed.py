@@ -1,5 +1,6 @@
 """The simulator's fast paths decide exactly as their plain definitions:
-the 2D caster's evenly-spaced fan against its any-angle path, the floor
+the 2D caster (C, with its culls) against every beam crossed with every
+segment, its sight-line test against every segment, the floor
 grid's one-point distance against the array one (and the slope bound the
 kinematic chair relies on), and the kinematic chair's bounded collision
 checks against evaluating the footprint at every step."""
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 from procs.chairspec import load_chair_spec
+from procs.geometry import points_in_polygon
 from sim.floorgrid import build_grid
 from sim.kinematic import LIPSCHITZ, KinematicChair
 from sim.lidar import lidars_from_spec
@@ -24,33 +26,74 @@ def lobby():
 
 
 def inside_points(world, n, rng):
+    """n random points in the rooms, none inside a wall or landmark (the
+    outlines are boxes of four edges each)."""
+    boxes = solid_outlines(world, 0.0)[:, 0].reshape(-1, 4, 2)
     lo, hi = world.bounds()
-    out = []
+    out = np.zeros((0, 2))
     while len(out) < n:
-        p = rng.uniform(lo, hi)
-        if world.region_at(*p) is not None:
-            out.append(p)
-    return np.array(out)
+        p = rng.uniform(lo, hi, (4 * n, 2))
+        free = np.any([points_in_polygon(p, r.polygon) for r in world.regions], axis=0)
+        for box in boxes:
+            free &= ~points_in_polygon(p, box)
+        out = np.concatenate([out, p[free]])
+    return out[:n]
 
 
-def test_even_fan_casts_as_the_same_beams_given_by_angle(lobby):
+def every_beam_against_every_segment(segments, origin, angles, max_range):
+    """The caster's definition without its culls: each beam's nearest crossing of any segment."""
+    a, e = segments[:, 0], segments[:, 1] - segments[:, 0]
+    d = np.stack([np.cos(angles), np.sin(angles)], 1)
+    w = a[None] - np.asarray(origin)[None, None]                      # (1, M, 2): a - o
+    den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / den       # along the beam
+        u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / den       # along the segment
+    r = np.where((r > 0) & (r <= max_range) & (u >= -1e-12) & (u <= 1 + 1e-12), r, np.inf)
+    return r.min(axis=1), np.where(np.isfinite(r.min(axis=1)), r.argmin(axis=1), -1)
+
+
+def test_caster_finds_each_beams_nearest_crossing_of_every_segment(lobby):
+    """The C caster's culls (back faces, range, angular spans) lose no hit:
+    against the brute-force definition, for the even fan and any angles."""
     lidar = lidars_from_spec(SPEC)[0]
-    caster = SegmentCaster(solid_outlines(lobby, lidar.z))
+    segments = solid_outlines(lobby, lidar.z)
+    caster = SegmentCaster(segments)
     rng = np.random.default_rng(5)
     hits = 0
     for p in inside_points(lobby, 40, rng):
         heading = rng.uniform(-math.pi, math.pi)
         fan, fan_seg = caster.cast(p, heading + lidar.rad0, lidar.step, lidar.n, lidar.max_range, return_index=True)
         ang = heading + lidar.rad0 + lidar.step * np.arange(lidar.n)
-        by_angle, seg = caster.cast_angles(p, ang, lidar.max_range, return_index=True)
-        plain = caster.cast(p, heading + lidar.rad0, lidar.step, lidar.n, lidar.max_range)
-        assert np.array_equal(np.isfinite(fan), np.isfinite(by_angle))
+        plain, plain_seg = every_beam_against_every_segment(segments, p, ang, lidar.max_range)
+        assert np.array_equal(np.isfinite(fan), np.isfinite(plain))
         finite = np.isfinite(fan)
-        np.testing.assert_allclose(fan[finite], by_angle[finite], atol=1e-9)
-        np.testing.assert_array_equal(fan[finite], plain[finite])
-        assert np.mean(fan_seg == seg) > 0.995          # beams through a corner may name either edge
+        np.testing.assert_allclose(fan[finite], plain[finite], atol=1e-9)
+        assert np.mean(fan_seg == plain_seg) > 0.995    # beams through a corner may name either edge
+        sparse = np.sort(rng.uniform(0, 1.9 * math.pi, 50)) + heading
+        by_angle = caster.cast_angles(p, sparse, 12.0)
+        np.testing.assert_allclose(by_angle, every_beam_against_every_segment(segments, p, sparse, 12.0)[0],
+                                   atol=1e-9)
         hits += finite.sum()
     assert hits > 0.9 * 40 * lidar.n                    # indoors nearly every beam meets a wall
+
+
+def test_sight_lines_are_blocked_exactly_when_they_cross_a_segment(lobby):
+    segments = solid_outlines(lobby, 1.0)
+    caster = SegmentCaster(segments)
+    rng = np.random.default_rng(8)
+    p, q = inside_points(lobby, 400, rng), inside_points(lobby, 400, rng)
+    a, e = segments[:, 0], segments[:, 1] - segments[:, 0]
+    d = q - p
+    w = a[None] - p[:, None]
+    den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / den
+        u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / den
+    plain = ((np.abs(den) > 1e-12) & (s > 0) & (s < 1) & (u >= 0) & (u <= 1)).any(axis=1)
+    got = caster.blocked(p, q, margin=0.0)
+    assert np.array_equal(got, plain)
+    assert 0.2 < got.mean() < 0.99                      # both kinds of sight line were tested
 
 
 def test_one_point_distance_equals_the_array_one_and_keeps_its_slope_bound(lobby):

@@ -1,6 +1,11 @@
 """The chair's CAN protocol: the one codec that the driver and the (simulated)
 motor controller both use. The frames and signals are defined in
-chair_motor.dbc beside this file; cantools encodes and decodes them.
+chair_motor.dbc beside this file. cantools reads it; each frame is then
+encoded and decoded by a FrameLayout derived from cantools' definition at
+load time (shifts and masks of the payload read as one little-endian
+integer, the DBC's own ranges checked as cantools' strict encoding does),
+which gives cantools' bytes and values (test) at a fraction of its per-frame
+cost: the simulator exchanges 180 frames per simulated second.
 
 End-to-end protection, the same on every frame of the DBC:
 
@@ -42,6 +47,7 @@ Frame and signal names (see the DBC for scale and unit of each):
                                                            TemperatureLeft/Right (degC), Fault* bits
     HEARTBEAT  "ControllerHeartbeat" controller -> driver  ControllerState, SetpointsRejected
 """
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -127,6 +133,73 @@ def fault_names(bits: int) -> list[str]:
     return [name for i, name in enumerate(FAULT_SIGNALS) if bits >> i & 1]
 
 
+@dataclass(frozen=True)
+class _SignalPlace:
+    name: str
+    start: int            # bit of the payload read as a little-endian integer
+    mask: int             # (1 << length) - 1
+    sign_bit: int         # 1 << (length - 1) for a signed signal, else 0
+    scale: float          # int where the DBC's scale and offset are integers, as in cantools
+    offset: float
+    low: float            # the DBC's range, widened as cantools' strict check widens it
+    high: float
+
+
+class FrameLayout:
+    """One DBC message as places in its payload, derived from cantools'
+    definition: encode(physical values) -> payload bytes with the range
+    check of cantools' strict encoding, decode(bytes) -> physical values as
+    cantools decodes them (decode_choices=False). Only little-endian,
+    non-multiplexed integer signals, which is what chair_motor.dbc has; any
+    other signal is refused when the DBC is loaded, naming it."""
+
+    def __init__(self, msg_def):
+        self.name, self.length = msg_def.name, msg_def.length
+        if msg_def.is_multiplexed():
+            raise ValueError(f"{DBC_PATH}: {msg_def.name}: multiplexed frames are not supported")
+        places = []
+        for sig in msg_def.signals:
+            if sig.byte_order != "little_endian" or sig.is_float:
+                raise ValueError(f"{DBC_PATH}: {msg_def.name}.{sig.name}: only little-endian integer signals "
+                                 f"are supported, not {sig.byte_order}{' float' if sig.is_float else ''}")
+            conv = sig.conversion
+            slack = abs(conv.scale) * 1e-6
+            places.append(_SignalPlace(sig.name, sig.start, (1 << sig.length) - 1,
+                                       (1 << (sig.length - 1)) if sig.is_signed else 0, conv.scale, conv.offset,
+                                       -math.inf if sig.minimum is None else sig.minimum - slack,
+                                       math.inf if sig.maximum is None else sig.maximum + slack))
+        self.places = tuple(places)
+        self.names = frozenset(p.name for p in places)
+
+    def encode(self, values: dict) -> bytes:
+        if len(values) != len(self.places) or values.keys() != self.names:
+            missing, extra = sorted(self.names - values.keys()), sorted(values.keys() - self.names)
+            raise ValueError(f"{self.name}: " + "; ".join(
+                ([f"missing signals {', '.join(missing)}"] if missing else [])
+                + ([f"unknown signals {', '.join(extra)}"] if extra else [])))
+        payload = 0
+        for p in self.places:
+            value = values[p.name]
+            if not p.low <= value <= p.high:
+                raise ValueError(f"{self.name}: signal {p.name} = {value} is outside its DBC range "
+                                 f"[{p.low:g}, {p.high:g}]")
+            payload |= (round((value - p.offset) / p.scale) & p.mask) << p.start
+        return payload.to_bytes(self.length, "little")
+
+    def decode(self, data: bytes) -> dict:
+        payload = int.from_bytes(data, "little")
+        out = {}
+        for p in self.places:
+            raw = (payload >> p.start) & p.mask
+            if raw & p.sign_bit:
+                raw -= p.mask + 1
+            out[p.name] = raw * p.scale + p.offset
+        return out
+
+
+LAYOUTS = {m.frame_id: FrameLayout(m) for m in database().messages}
+
+
 class FrameEncoder:
     """Encodes frames of the DBC, keeping one alive counter per frame id."""
 
@@ -134,18 +207,17 @@ class FrameEncoder:
         self._counters = {fid: 0 for fid in FRAME_IDS.values()}
 
     def encode(self, name: str, signals: dict) -> can.Message:
-        msg_def = database().get_message_by_name(name)
-        fid = msg_def.frame_id
+        fid = FRAME_IDS[name]
         values = dict(signals)
         for tick in TICK_SIGNALS:
             if tick in values:
                 values[tick] = int(values[tick]) % TICKS_MODULUS
         values[COUNTER] = self._counters[fid]
         values[CRC] = 0
-        data = bytearray(msg_def.encode(values, scaling=True, strict=True))
+        data = bytearray(LAYOUTS[fid].encode(values))
         data[7] = frame_crc(fid, data)
         self._counters[fid] = (self._counters[fid] + 1) % COUNTER_MODULUS
-        return can.Message(arbitration_id=fid, data=bytes(data), is_extended_id=False)
+        return can.Message(arbitration_id=fid, data=data, is_extended_id=False)
 
 
 @dataclass
@@ -211,7 +283,7 @@ class FrameChecker:
         self._last[fid] = counter
         self._rejected.pop(fid, None)
         self.stats.accepted += 1
-        return database().decode_message(fid, data, decode_choices=False, scaling=True)
+        return LAYOUTS[fid].decode(data)
 
     def _reject(self, kind: str, text: str):
         setattr(self.stats, kind, getattr(self.stats, kind) + 1)
