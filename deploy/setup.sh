@@ -13,7 +13,8 @@ as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; elif command -v sudo >/dev/null;
 
 # lcm-spy: liblcm-java + libjchart2d-java; lcm-gen -j needs a JDK to build the
 # types jar; python3-apriltag is the tag detector and brings libapriltag3,
-# whose apriltag_to_image draws the tag bitmaps the simulator puts on walls.
+# whose apriltag_to_image draws the tag bitmaps the simulator puts on walls;
+# gcc builds the simulator's C ray caster on first use (sim/native.py).
 PACKAGES=(liblcm-java libjchart2d-java openjdk-17-jdk-headless python3-apriltag
           python3-venv python3-dev xvfb espeak-ng iproute2 procps gcc)
 missing=()
