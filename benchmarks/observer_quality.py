@@ -11,8 +11,21 @@ world file are used ONLY here, for driving and scoring; the observer sees
 the tag registry, POSE, LIDAR and images like on the chair.
 
 Figures, per world and overall:
-  region accuracy   share of REGION_OBSERVATION time steps whose region_type
-                    is the type of the region the true pose is in (target >= 98%)
+  region accuracy   share of REGION_OBSERVATION time steps (frame sets) with the
+                    right answer (target >= 98%). The right answer is the type
+                    of the region the true pose is in once that region's type
+                    can be known: once one of its tags has been in a camera's
+                    view, found with probability >= 0.5 by the simulator's
+                    geometric detection model (sim/tag_model.py: in the image,
+                    facing the camera, unoccluded, big enough), at this or an
+                    earlier frame set. Before that (the first seconds of a run,
+                    a room entered with none of its tags in view yet) nothing
+                    the chair senses names the type: the honest answer is
+                    unknown (""), which the observer publishes and which is
+                    scored right, as is the true type; any other type is
+                    wrong. Steps inside a wall's thickness have no true region
+                    and are not scored. `region_accuracy_strict` scores every
+                    step against the true type ("" wrong), for comparison
   transition latency  for each true change of region (the chair's origin
                     enters another polygon), the time to the first
                     observation flagged transition with the new type
@@ -22,6 +35,9 @@ Figures, per world and overall:
                     this includes the wheel odometry's drift, so the error of
                     the observer alone is given too: pos_camera put in the
                     world with the TRUE pose at the image's time
+  region logic CPU  milliseconds of the observer's wall and region work (LIDAR
+                    scans to barriers, the tracker) per simulated second, and
+                    per frame set (mean, p99)
 
     .venv/bin/python benchmarks/observer_quality.py [WORLD ...] [--regions N] [--out DIR]
 
@@ -31,6 +47,7 @@ observer was wrong, tag errors).
 import argparse
 import json
 import time
+from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +66,7 @@ from scipy import ndimage
 from sim.floorgrid import build_grid, shortest_path
 from sim.geometry import points_in_polygon
 from sim.scene import tag_quad_centre
+from sim.tag_model import sightings
 from sim.world import WORLDS_DIR, load_world
 
 DEFAULT_WORLDS = ("paper_office", "stata_lobby", "gen_01")
@@ -119,6 +137,39 @@ class RouteDriver(Process):
         msg.v, msg.omega = float(cmd[0]), float(cmd[1])
         msg.source = "observer-quality"
         self.publish(channels.DRIVE_CMD, msg)
+
+
+class TimedObserver(Observer):
+    """The observer, with the CPU time of its wall and region work recorded."""
+
+    def __init__(self, *args, **kwargs):
+        self.cpu_ms = defaultdict(list)
+        super().__init__(*args, **kwargs)
+
+    def on_lidar(self, chan, msg):
+        t0 = time.process_time()
+        super().on_lidar(chan, msg)
+        self.cpu_ms["walls"].append((time.process_time() - t0) * 1e3)
+
+    def observe(self, utime, chair_xy, detections):
+        t0 = time.process_time()
+        super().observe(utime, chair_xy, detections)
+        self.cpu_ms["regions"].append((time.process_time() - t0) * 1e3)
+
+
+def reveal_times(world, sim, utimes, truth) -> dict[str, int]:
+    """Region id -> the first of utimes at which one of its tags is in a
+    camera's view and found with probability >= 0.5 (sim/tag_model.py's model,
+    on the true pose): from then on its type can be known."""
+    owner = {t.id: t.owner for t in world.tags()}
+    regions = {r.id for r in world.regions}
+    out = {}
+    for u in utimes:
+        for s in sightings(sim.world_tags, sim.cameras, true_pose_at(truth, u), sim.occluder, sim.tag_params):
+            rid = owner.get(s.tag.id)
+            if s.p_detect >= 0.5 and rid in regions and rid not in out:
+                out[rid] = u
+    return out
 
 
 def inner_point(world, region):
@@ -204,8 +255,8 @@ def run_world(world, n_regions, max_sim_s: float, fidelity: str = "full"):
     legs, visited = plan_route(world, n_regions)
     wall0 = time.perf_counter()
     with Composition() as comp:
-        add_simulated_chair(comp, world, fidelity=fidelity)
-        obs = comp.add(Observer, mode="images" if fidelity == "full" else "detections")
+        sim = add_simulated_chair(comp, world, fidelity=fidelity)
+        obs = comp.add(TimedObserver, mode="images" if fidelity == "full" else "detections")
         driver = comp.add(RouteDriver, world, legs, spec)
         with tqdm(total=len(legs), desc=world.name, unit="leg") as bar:
             while not driver.done and comp.clock.now() < max_sim_s:
@@ -214,8 +265,10 @@ def run_world(world, n_regions, max_sim_s: float, fidelity: str = "full"):
         counts = dict(obs.counts)
         sim_s = comp.clock.now()
         reached = driver.leg
+        revealed = reveal_times(world, sim, [o.utime for o in driver.observations], driver.truth)
     return {"visited": visited, "legs": len(legs), "legs_reached": reached, "sim_s": sim_s,
             "wall_s": time.perf_counter() - wall0, "observer_counts": counts,
+            "revealed": revealed, "cpu_ms": dict(obs.cpu_ms),
             "truth": driver.truth, "observations": driver.observations, "detections": driver.detections}
 
 
@@ -238,29 +291,30 @@ def true_pose_at(truth, utime):
     return np.array([p0[0] + f * (p1[0] - p0[0]), p0[1] + f * (p1[1] - p0[1]), p0[2] + f * dyaw])
 
 
-def true_region_type(world, truth, utime):
+def true_region(world, truth, utime):
     x, y, _ = true_pose_at(truth, utime)
-    r = world.region_at(x, y)
-    return r.type if r else None, (x, y)
+    return world.region_at(x, y), (x, y)
 
 
 def score(world, run):
     truth, obs = run["truth"], run["observations"]
     # region accuracy over observation time steps
-    right, wrong_xy, steps, unknown, first_known = 0, [], 0, 0, None
+    right, strict, wrong_xy, steps, unknown, unknowable, unknowable_said_unknown = 0, 0, [], 0, 0, 0, 0
     for o in obs:
-        kind, xy = true_region_type(world, truth, o.utime)
-        if kind is None:  # inside a wall's thickness: no true region
+        region, xy = true_region(world, truth, o.utime)
+        if region is None:  # inside a wall's thickness: no true region
             continue
         steps += 1
-        if o.region_type and first_known is None:
-            first_known = o.utime
-        if o.region_type == kind:
+        strict += o.region_type == region.type
+        unknown += not o.region_type
+        knowable = run["revealed"].get(region.id, np.inf) <= o.utime
+        if not knowable:
+            unknowable += 1
+            unknowable_said_unknown += not o.region_type
+        if o.region_type == region.type or (not knowable and not o.region_type):
             right += 1
         else:
-            unknown += not o.region_type
-            wrong_xy.append((xy, o.region_type or "?", kind))
-    before_first = sum(1 for o in obs if first_known is None or o.utime < first_known)
+            wrong_xy.append((xy, o.region_type or "?", region.type, o.utime))
     # true transitions: the region id changes along the true path
     changes, prev = [], None
     for u, x, y, _ in truth:
@@ -303,8 +357,9 @@ def score(world, run):
         "regions_visited": run["visited"][: run["legs_reached"] + 1], "legs": run["legs"],
         "legs_reached": run["legs_reached"],
         "region_steps": steps, "region_accuracy": right / steps if steps else float("nan"),
-        "region_unknown_steps": unknown, "steps_before_first_tag": before_first,
-        "region_accuracy_after_first_tag": (right / (steps - before_first)) if steps > before_first else float("nan"),
+        "region_accuracy_strict": strict / steps if steps else float("nan"),
+        "region_unknown_steps": unknown, "unknowable_steps": unknowable,
+        "unknowable_steps_said_unknown": unknowable_said_unknown,
         "transitions": len(changes), "transitions_missed": missed, "transitions_spurious": spurious,
         "latency_s_median": float(np.median(latencies)) if latencies else float("nan"),
         "latency_s_p90": float(np.percentile(latencies, 90)) if latencies else float("nan"),
@@ -318,8 +373,29 @@ def score(world, run):
         "tag_error_true_pose_m_p95": float(np.percentile(own, 95)) if len(own) else float("nan"),
         "tag_error_true_pose_m_max": float(own.max()) if len(own) else float("nan"),
         "observer_counts": run["observer_counts"],
+        **cpu_figures(run["cpu_ms"], run["sim_s"]),
+        "wrong_stretches": wrong_stretches(wrong_xy, obs[0].utime if obs else 0),
         "_wrong": wrong_xy,
     }
+
+
+def wrong_stretches(wrong, t0_us: int) -> list:
+    """Consecutive wrong steps with the same answers, as [start s, end s, x, y, said, true]."""
+    out = []
+    for xy, said, true, u in wrong:
+        t = round((u - t0_us) * 1e-6, 2)
+        if out and out[-1][4:] == [said, true] and t - out[-1][1] < 0.15:
+            out[-1][1] = t
+        else:
+            out.append([t, t, round(float(xy[0]), 2), round(float(xy[1]), 2), said, true])
+    return out
+
+
+def cpu_figures(cpu_ms: dict, sim_s: float) -> dict:
+    walls, regions = (np.array(cpu_ms.get(k, [0.0])) for k in ("walls", "regions"))
+    return {"region_logic_cpu_ms_per_sim_s": float((walls.sum() + regions.sum()) / max(sim_s, 1e-9)),
+            "region_update_ms_mean": float(regions.mean()), "region_update_ms_p99": float(np.percentile(regions, 99)),
+            "walls_ms_per_scan_mean": float(walls.mean())}
 
 
 def plot(world, run, result, path: Path):
@@ -371,7 +447,7 @@ def main() -> int:
         plot(world, run, res, out / f"observer_quality_{world.name}.png")
         res.pop("_wrong")
         results.append(res)
-        print(json.dumps({k: v for k, v in res.items() if k != "latencies_s"}, indent=None))
+        print(json.dumps({k: v for k, v in res.items() if k not in ("latencies_s", "wrong_stretches")}, indent=None))
     if results:
         steps = sum(r["region_steps"] for r in results)
         lat = [v for r in results for v in r["latencies_s"]]
@@ -379,9 +455,8 @@ def main() -> int:
                    "latency_s_median": float(np.median(lat)) if lat else float("nan"),
                    "transitions": sum(r["transitions"] for r in results),
                    "transitions_missed": sum(r["transitions_missed"] for r in results),
-                   "region_accuracy_after_first_tag": sum(
-                       r["region_accuracy_after_first_tag"] * (r["region_steps"] - r["steps_before_first_tag"])
-                       for r in results) / sum(r["region_steps"] - r["steps_before_first_tag"] for r in results),
+                   "region_accuracy_strict": sum(r["region_accuracy_strict"] * r["region_steps"]
+                                                 for r in results) / steps,
                    "tag_error_m_median": float(np.nanmedian([r["tag_error_m_median"] for r in results])),
                    "tag_error_true_pose_m_median": float(np.nanmedian([r["tag_error_true_pose_m_median"]
                                                                        for r in results]))}

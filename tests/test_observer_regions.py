@@ -3,8 +3,9 @@ walls ray cast by pybullet's LIDAR model."""
 import numpy as np
 import pytest
 
-from procs.observer.regions import (RegionParams, RegionTracker, WallFeatures, WallMemory,
-                                    separated_by_wall, wall_features)
+from procs.observer import regions
+from procs.observer.regions import (RegionParams, RegionTracker, WallFeatures, WallMemory, simplify,
+                                    wall_features)
 from procs.observer.transforms import scan_in_world
 
 from observer_scene import TagScene, chair_pose
@@ -25,6 +26,11 @@ def scene():
     s = TagScene([], walls=WALLS)
     yield s
     s.close()
+
+
+def separated_by_wall(chair_xy, tag_xy, walls, params) -> bool:
+    """The rule for one tag (regions.separated_by_wall answers for many at once)."""
+    return bool(regions.separated_by_wall(chair_xy, [tag_xy], walls, params)[0])
 
 
 def walls_seen(scene, x, y, yaw, memory=None, utime=0):
@@ -55,28 +61,69 @@ def test_walls_along_the_line_of_sight_do_not_separate(scene):
     assert not separated_by_wall([4.0, -0.8], HALL_TAG[2][:2], pts, P)
 
 
-def test_doors_facing_across_a_hallway_and_a_hallway_wide_passage_do_not_separate():
-    # hallway y -1.2..1.2 with doors x 3..4 in both walls (their jambs 2.4 m apart:
-    # near enough for half_gap 1.5), open at x = 10 onto a lobby x 10..16, y -5..5
-    walls = [((0, 1.2), (3, 1.2)), ((4, 1.2), (10, 1.2)), ((0, -1.2), (3, -1.2)), ((4, -1.2), (10, -1.2)),
-             ((0, -1.2), (0, 1.2)), ((10, 1.2), (10, 5)), ((10, -1.2), (10, -5)),
-             ((10, 5), (16, 5)), ((10, -5), (16, -5)), ((16, -5), (16, 5))]
-    wide = RegionParams(half_gap=1.5)
-    s = TagScene([], walls=walls)
-    try:
-        pts = walls_seen(s, 1.0, 0.0, 0.0)
-        # beyond the facing jambs lie rooms, not walls: no doorway even when near enough
-        assert not separated_by_wall([1, 0], [8.0, 1.14], pts, wide)
-        assert not separated_by_wall([1, 0], [8.0, 1.14], pts, P)
-        # the passage is as wide as the hallway, whose walls simply end there: open
-        assert not separated_by_wall([1, 0], [15.94, 0.5], pts, wide)
-        assert not separated_by_wall([1, 0], [15.94, 0.5], pts, P)
-        # from inside the lobby the hallway's walls continue its own silhouette
-        # (no range jump at the passage's corners): no doorway whatever the width
-        inside = walls_seen(s, 12.5, 0.0, 0.0)
-        assert not separated_by_wall([12.5, 0], [6.0, 1.14], inside, wide)
-    finally:
-        s.close()
+# hallway y -1.2..1.2 with doors x 3..4 in both walls (their jambs 2.4 m apart),
+# open through its whole width at x = 10 onto a lobby x 10..16, y -5..5
+HALL_AND_LOBBY = [((0, 1.2), (3, 1.2)), ((4, 1.2), (10, 1.2)), ((0, -1.2), (3, -1.2)), ((4, -1.2), (10, -1.2)),
+                  ((0, -1.2), (0, 1.2)), ((10, 1.2), (10, 5)), ((10, -1.2), (10, -5)),
+                  ((10, 5), (16, 5)), ((10, -5), (16, -5)), ((16, -5), (16, 5))]
+
+
+@pytest.fixture(scope="module")
+def lobby():
+    s = TagScene([], walls=HALL_AND_LOBBY)
+    yield s
+    s.close()
+
+
+def test_doors_facing_across_a_hallway_do_not_separate(lobby):
+    pts = walls_seen(lobby, 1.0, 0.0, 0.0)
+    # beyond the facing jambs lie rooms, not walls: no doorway, nor between jambs diagonally across
+    assert not separated_by_wall([1, 0], [8.0, 1.14], pts, P)
+    assert not separated_by_wall([1, 0], [8.0, -1.14], pts, P)
+    assert not separated_by_wall([3.5, 0], [6.0, 1.14], walls_seen(lobby, 3.5, 0.0, 0.0), P)
+    # but a tag in the room beyond a door is behind that door's wall
+    assert separated_by_wall([1, 0], [3.5, 3.0], pts, P)
+
+
+def test_a_hallway_wide_passage_separates_from_the_lobby_side_only(lobby):
+    # from inside the hallway the hallway's walls just end (the lobby's wall faces
+    # away): no wall to see, the vote decides
+    pts = walls_seen(lobby, 8.0, 0.0, 0.0)
+    assert not separated_by_wall([8, 0], [15.94, 0.5], pts, P)
+    # from inside the lobby its wall goes on either side of the mouth, whose
+    # corners turn away from the chair: a 2.4 m doorway
+    inside = walls_seen(lobby, 12.5, 0.0, 0.0)
+    assert separated_by_wall([12.5, 0], [6.0, 1.14], inside, P)
+    assert separated_by_wall([12.5, 0], [0.06, 0.0], inside, P)
+    assert not separated_by_wall([12.5, 0], [15.94, 0.5], inside, P)
+    corners = inside.jambs[np.hypot(*(inside.jambs - [10.0, 1.2]).T) < 0.15]
+    assert len(corners) > 0
+    # the rule flips on the lobby's wall line
+    assert not separated_by_wall([9.8, 0], [6.0, 1.14], walls_seen(lobby, 9.8, 0.0, 0.0), P)
+
+
+def test_separation_of_many_tags_at_once_is_that_of_each(lobby):
+    pts = walls_seen(lobby, 12.5, 0.0, 0.0)
+    tags = np.array([[6.0, 1.14], [15.94, 0.5], [0.06, 0.0], [12.0, 4.94], [3.5, 3.0], [12.5, 0.0]])
+    together = regions.separated_by_wall([12.5, 0], tags, pts, P)
+    assert together.tolist() == [separated_by_wall([12.5, 0], t, pts, P) for t in tags]
+    assert together.tolist() == [True, False, True, False, True, False]
+
+
+def test_simplify_keeps_the_corners_of_a_noisy_polyline():
+    rng = np.random.default_rng(0)
+    corner = np.r_[np.c_[np.linspace(0, 2, 41), np.zeros(41)], np.c_[np.full(40, 2.0), np.linspace(0.05, 2, 40)]]
+    keep = simplify(corner + rng.normal(0, 0.01, corner.shape), 0.05)
+    assert keep[0] == 0 and keep[-1] == len(corner) - 1
+    assert len(keep) == 3 and abs(keep[1] - 40) <= 1
+
+
+def test_wall_memory_merges_once_per_scan(scene):
+    memory = WallMemory()
+    first = walls_seen(scene, 3.0, 0.0, 0.0, memory, 0)
+    assert memory.features() is first                     # cached until the next scan
+    second = walls_seen(scene, 3.1, 0.0, 0.0, memory, 100_000)
+    assert second is not first and len(second.walls) > len(first.walls)
 
 
 def test_rule_flips_when_the_chair_crosses_the_doorway(scene):
@@ -120,6 +167,19 @@ def test_same_type_on_both_sides_of_a_wall_is_a_transition(scene):
         flags.append((round(x, 1), est.transition, tuple(est.support)))
     assert [x for x, f, _ in flags if f] == [5.0] or [x for x, f, _ in flags if f] == [5.1]
     assert flags[0][2] == (40,) and flags[-1][2] == (41,)
+
+
+def test_a_tag_the_chair_is_behind_does_not_vote():
+    tracker = RegionTracker(RegionParams(confirm_sets=1))
+    # an office tag 3 m ahead facing away from the chair (on the far side of its wall)
+    est = tracker.update(0, [0.0, 0.0], [(40, "office", [3.0, 0.0, 1.2], np.array([1.0, 0.0])),
+                                         (20, "hallway", [-4.0, 1.14, 1.2], np.array([0.0, -1.0]))], None)
+    assert est.region_type == "hallway" and est.support == [20]
+    # facing the chair it would win (nearer)
+    est = RegionTracker(RegionParams(confirm_sets=1)).update(
+        0, [0.0, 0.0], [(40, "office", [3.0, 0.0, 1.2], np.array([-1.0, 0.0])),
+                        (20, "hallway", [-4.0, 1.14, 1.2], np.array([0.0, -1.0]))], None)
+    assert est.region_type == "office"
 
 
 def test_without_lidar_the_nearest_tags_win():

@@ -16,7 +16,7 @@ from ..vocab import TagRegistry, default_registry
 from .detector import DetectorConfig, TagDetector, detection_msg
 from .images import BadImage, to_gray
 from .regions import RegionParams, RegionTracker, WallMemory, wall_features
-from .transforms import PoseHistory, RigidPose, scan_in_world
+from .transforms import PoseHistory, RigidPose, quat_to_matrix, scan_in_world
 
 MODES = ("images", "detections")
 
@@ -38,7 +38,7 @@ class Observer(Process):
     def __init__(self, bus, clock, mode: str = "images", registry: TagRegistry | None = None,
                  detector: DetectorConfig = DetectorConfig(), region: RegionParams = RegionParams(),
                  cameras=channels.CAMERAS, group_tolerance_s: float = 0.05, max_lag_s: float = 0.5,
-                 lidar_max_range: float = 29.9, name: str | None = None):
+                 lidar_max_range: float = 29.9, lidar_period_s: float = 0.09, name: str | None = None):
         super().__init__(bus, clock, name=name)
         if mode not in MODES:
             raise ValueError(f"observer mode must be one of {MODES}, not {mode!r}")
@@ -48,6 +48,8 @@ class Observer(Process):
         self.group_tolerance_us = int(group_tolerance_s * 1e6)
         self.max_lag_us = int(max_lag_s * 1e6)
         self.lidar_max_range = lidar_max_range
+        self.lidar_period_us = int(lidar_period_s * 1e6)
+        self.last_scan_us: dict[str, int] = {}
         self.poses = PoseHistory()
         self.tracker = RegionTracker(region)
         self.detector = TagDetector(detector) if mode == "images" else None
@@ -95,11 +97,15 @@ class Observer(Process):
         self.poses.add(msg.utime, msg.pos, msg.orientation, msg.vel)
 
     def on_lidar(self, chan, msg) -> None:
+        # frame sets come at 10 Hz: walls from a 40 Hz scanner's every scan would be wasted work
+        if msg.utime - self.last_scan_us.get(chan, -10 ** 18) < self.lidar_period_us:
+            return
         pose = self.poses.at(msg.utime)
         if pose is None:
             return
         pts, valid, origin = scan_in_world(msg.ranges, msg.rad0, msg.radstep, msg.mount, pose,
                                            self.lidar_max_range)
+        self.last_scan_us[chan] = msg.utime
         self.walls.add(chan, msg.utime, wall_features(pts, valid, origin, msg.radstep, self.tracker.params))
 
     def on_image(self, chan, img) -> None:
@@ -160,7 +166,7 @@ class Observer(Process):
     def observe(self, utime: int, chair_xy, detections) -> None:
         """The region logic on one frame set's detections (either mode)."""
         self.counts["frame_sets"] += 1
-        sightings = [(d.id, d.tag_type, d.pos_world) for d in detections
+        sightings = [(d.id, d.tag_type, d.pos_world, face_normal_xy(d.orientation_world)) for d in detections
                      if self.registry.get(d.id).kind == "region"]
         est = self.tracker.update(utime, chair_xy, sightings, self.walls.features())
         out = region_observation_t()
@@ -196,6 +202,14 @@ class Observer(Process):
         msg.errors = list(msg.errors) + [" ".join(f"{k}={v}" for k, v in self.counts.items())]
         msg.nerrors = len(msg.errors)
         return msg
+
+
+def face_normal_xy(orientation_world) -> np.ndarray | None:
+    """The horizontal direction a tag's face looks, in the world frame (the tag
+    frame's z points into the wall), or None for a tag seen lying flat."""
+    n = -quat_to_matrix(orientation_world)[:2, 2]
+    length = float(np.hypot(*n))
+    return n / length if length > 0.5 else None
 
 
 def _sighting(t) -> region_sighting_t:

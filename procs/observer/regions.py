@@ -4,27 +4,32 @@ Tags name region types (deploy/tags.yaml); the observer never sees the
 world file, so it must decide from geometry it measures itself which tags
 belong to the region the chair is in and which to regions it only sees.
 
+Walls from the LIDAR (wall_features, once per scan). Consecutive returns
+close together are one surface; each run of them is simplified into
+straight wall segments (Ramer-Douglas-Peucker, `simplify_tol`). A *jamb* is
+where a wall ends as the scan sees it: the nearer return of a jump in range
+(an edge), or a convex corner pointing at the sensor (a vertex of the
+simplified wall that lies on the sensor's side of the chord of its two
+neighbours: a wall that turns away, as the lobby's wall does where a
+hallway leaves it). A *doorway* is two jambs of one scan between
+`min_gap` and 2 * half_gap apart, beyond each of which the wall goes on along
+the line through them (`jamb_beyond`, `jamb_offset`): the two ends of one wall.
+Two jambs facing each other across a hallway (the doors of two rooms) have
+rooms beyond them, not the wall, so they are no doorway; a hallway that
+ends at a lobby is one seen from the lobby (the lobby's wall goes on either
+side of the mouth), not from inside the hallway (the lobby's wall faces
+away). The *barriers* of a scan are its wall segments and its doorways.
+
 The rule (separated_by_wall): a tag is in another region than the chair
-when the straight line from the chair to the tag crosses a wall between
+when the straight line from the chair to the tag crosses a barrier between
 the chair (along-line distance > start_margin) and the tag's own wall
-(< L - end_margin). Walls are what the LIDARs see (wall_features): consecutive
-returns of a scan close together are one surface (a link); where
-a scan jumps farther, the nearer return is an edge (a jamb, a wall's end).
-The line crosses a wall when it crosses a link (solid wall), or when it
-passes between two edges on opposite sides of it, at most 2 * half_gap
-apart, beyond each of which the wall goes on along the line through them
-(a doorway: the two jambs of one wall; `jamb_beyond`, `jamb_offset`). A wall that runs beside
-the line of sight (down a hallway, along a room) is never crossed, the
-tag's own wall is crossed only at the tag, a room's corner is one
-continuous surface with no edges, and beyond two door jambs facing each
-other across a hallway lie rooms, not walls, so none of them separate. The test is instantaneous and
-geometric, so it flips when the chair's origin passes the wall of a
-doorway (within the wall's thickness): the tags ahead become the chair's
-region, those behind become regions seen. A passage wider than 2 * half_gap,
-or one whose sides are not a wall across it (a hallway running on into a
-room as wide), is no wall: regions joined by one are told apart by the
-vote below (a hallway that runs into a lobby through its whole width: its
-walls just end, and from the lobby they continue the lobby's silhouette).
+(< L - end_margin). A wall beside the line of sight is never crossed, the
+tag's own wall only at the tag. The test flips as the chair's origin passes
+a doorway's line: tags ahead become the chair's region, those behind become
+regions seen. Barriers are those of the scans of the last second
+(WallMemory: a LIDAR cannot see the wall beside it as the chair's front
+enters a door). A passage wider than 2 * half_gap, or a hallway's mouth
+seen from inside the hallway, is no barrier: there the vote below decides.
 
 With that rule the tracker
   1. remembers every region tag's world position per id and place, for
@@ -34,21 +39,22 @@ With that rule the tracker
      sightings (an exponential average with weight `follow` on the new one),
      so it stays consistent with the pose the LIDAR scans are placed with;
   2. splits remembered tags within `max_range` into those in the chair's
-     space (not separated) and those beyond a wall;
+     space (not separated) and those beyond a barrier;
   3. votes for the current region type with weights 1 / max(d, d_min)^2 over
-     the tags in the chair's space seen in the last `fresh_s` seconds (close
-     tags dominate, so across a passage that spans a whole edge the region
-     whose tags are nearer wins). Fresh positions carry no old drift, so
-     memory votes only as a last resort: with no fresh tag in its space the
-     chair keeps its region while a remembered tag of that region is still in
-     its space; when all of them are beyond a wall (it left), the remembered
-     tags in its new space vote, and with none the region is unknown ("");
-  4. adopts a new type after it wins `confirm_sets` frame sets in a row
-     (the first type at once), which removes one-set flicker at the cost of
-     one frame period;
+     the tags in the chair's space, remembered ones too (close tags dominate,
+     so in a hallway that opens into a lobby the hallway's tags just behind
+     the chair outvote the lobby's ahead until the chair is through). A tag
+     whose face the chair is clearly behind (`in_front`) never votes: a tag
+     faces into its own region. With no tag in its space the
+     region is unknown (""): the honest answer before any tag of it is seen;
+  4. adopts a new type at once when the current type has no tag left in the
+     chair's space (it went through a barrier, or nothing was known yet);
+     otherwise, and for unknown, after the new answer wins `confirm_sets`
+     frame sets in a row, which removes one-set flicker of the vote where no
+     wall decides and of the chair's origin right on a doorway's line;
   5. reports a transition when the adopted type changes, or when the tags
-     that supported it all went beyond a wall and new ones took over (two
-     adjacent offices); every remembered tag not supporting the current
+     that supported it all went beyond a barrier and new ones took over
+     (two adjacent offices); every remembered tag not supporting the current
      region is a region seen but not entered.
 
 Without LIDAR returns nothing separates, and the vote decides alone.
@@ -58,24 +64,27 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-
-
 @dataclass(frozen=True)
 class RegionParams:
-    half_gap: float = 1.0        # m: doorways up to 2 m wide separate regions
-    jamb_beyond: tuple = (0.1, 0.6)  # m: a doorway's walls go on this far beyond each jamb,
-    jamb_offset: float = 0.2     # m: this close to the line through the two jambs
+    half_gap: float = 1.6        # m: doorways and passages up to 3.2 m wide separate regions
+    min_gap: float = 0.6         # m: jambs closer than this are one wall's end, not a doorway
+    jamb_beyond: tuple = (0.15, 0.8)  # m: a doorway's wall goes on past each jamb beyond the first,
+    jamb_offset: float = 0.08    # m: its segment passes this close to the jamb,
+    jamb_in_line: float = 0.25   # and turns from the line through the jambs by at most asin(0.25) = 14 deg
     link_min: float = 0.1        # m: neighbouring returns closer than
     link_beams: float = 15.0     #    link_min + link_beams * range * radstep are one surface
+    simplify_tol: float = 0.05   # m: wall segments stay this close to their returns
+    corner_cos: float = 0.8      # a vertex turning by more than acos(0.8) = 37 deg is a corner
     end_margin: float = 0.35     # m: returns this close to the tag's distance are its own wall
     start_margin: float = 0.0    # m: returns behind the chair's origin never separate
+    behind_margin: float = 0.2   # m: a chair this far behind a tag's face is not in its region,
+    normal_error: float = 0.17   #    plus this times its distance (sin 10 deg: the face's error)
     max_range: float = 12.0      # m: farther remembered tags are ignored
     memory_s: float = 30.0       # s: forget a tag this long after it was last seen
-    fresh_s: float = 1.5         # s: tags seen this recently outvote older memories
     follow: float = 0.5          # weight of a new sighting in a remembered position
     merge_radius: float = 1.0    # m: sightings of one id this close are one tag
     min_distance: float = 0.5    # m: floor of the vote's distance weight
-    confirm_sets: int = 2        # frame sets a new type must win in a row
+    confirm_sets: int = 2        # frame sets a new type must win in a row (where no wall decides)
 
 
 @dataclass(eq=False)  # identity: two tags may share an id in different places
@@ -85,58 +94,147 @@ class RememberedTag:
     pos: np.ndarray               # m, world position (x, y, z), following the newest sightings
     count: int
     last_utime: int
+    normal: np.ndarray | None = None   # unit xy of the tag's face, None when not known
 
 
 @dataclass(frozen=True)
 class WallFeatures:
-    """What separated_by_wall needs of the LIDAR scans, in the world frame."""
-    links: np.ndarray      # (M, 2, 2) segments between neighbouring returns of one surface
-    edges: np.ndarray      # (K, 2) returns at the near side of a jump in range
+    """What separated_by_wall needs of one or more LIDAR scans, in the world frame."""
+    walls: np.ndarray      # (M, 2, 2) simplified wall segments
+    doorways: np.ndarray   # (D, 2, 2) jamb to jamb across each doorway
+    jambs: np.ndarray      # (K, 2) where the walls end (edges and convex corners)
 
     @classmethod
     def empty(cls) -> "WallFeatures":
-        return cls(np.zeros((0, 2, 2)), np.zeros((0, 2)))
+        return cls(np.zeros((0, 2, 2)), np.zeros((0, 2, 2)), np.zeros((0, 2)))
 
     @classmethod
     def merge(cls, parts) -> "WallFeatures":
         parts = list(parts) or [cls.empty()]
-        return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("links", "edges")))
+        return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("walls", "doorways", "jambs")))
+
+    @property
+    def barriers(self) -> np.ndarray:
+        return np.concatenate([self.walls, self.doorways])
+
+
+def simplify(pts: np.ndarray, tol: float) -> np.ndarray:
+    """Ramer-Douglas-Peucker: indexes of the vertices of a polyline that stays
+    within tol of every point of pts (N, 2), first and last always kept."""
+    keep = [0, len(pts) - 1]
+    stack = [(0, len(pts) - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        a, b = pts[i], pts[j]
+        ab = b - a
+        n = np.hypot(*ab)
+        rel = pts[i + 1:j] - a
+        dist = np.abs(ab[0] * rel[:, 1] - ab[1] * rel[:, 0]) / n if n > 1e-9 else np.hypot(*rel.T)
+        k = int(np.argmax(dist))
+        if dist[k] > tol:
+            keep.append(i + 1 + k)
+            stack += [(i, i + 1 + k), (i + 1 + k, j)]
+    return np.array(sorted(keep))
 
 
 def wall_features(points: np.ndarray, valid: np.ndarray, origin, radstep: float,
                   params: RegionParams) -> WallFeatures:
-    """Links and edges of one scan: points (N, 2) in beam order, valid (N,)
-    marks beams with a return, origin the sensor's xy (to tell near from far).
-    The link threshold grows with range, as the spacing of returns on a wall
+    """Wall segments, jambs and doorways of one scan: points (N, 2) in beam
+    order, valid (N,) marks beams with a return, origin the sensor's xy. The
+    link threshold grows with range, as the spacing of returns on a wall
     seen at a grazing angle does."""
     idx = np.flatnonzero(valid)
     pts = points[idx]
     if len(pts) == 0:
         return WallFeatures.empty()
-    rng = np.hypot(*(pts - np.asarray(origin, float)).T)
+    origin = np.asarray(origin, float)
+    rng = np.hypot(*(pts - origin).T)
     step = np.hypot(*(pts[1:] - pts[:-1]).T)
     adjacent = idx[1:] - idx[:-1] == 1
     link_max = params.link_min + params.link_beams * abs(radstep) * np.minimum(rng[1:], rng[:-1])
     linked = adjacent & (step < link_max)
-    links = np.stack([pts[:-1][linked], pts[1:][linked]], axis=1)
     broken = np.flatnonzero(~linked)        # between i and i + 1
     nearer_first = rng[broken] <= rng[broken + 1]
     edge = np.zeros(len(pts), bool)
     edge[broken[nearer_first]] = True       # the nearer return of each break
     edge[broken[~nearer_first] + 1] = True  # (the ends of the field of view are not edges)
-    return WallFeatures(links, pts[edge])
+
+    segments, corners = [], []
+    starts = np.r_[0, broken + 1]
+    ends = np.r_[broken + 1, len(pts)]
+    for s, e in zip(starts, ends):
+        if e - s < 2:
+            continue
+        run = pts[s:e]
+        v = run[simplify(run, params.simplify_tol)]
+        segments.append(np.stack([v[:-1], v[1:]], axis=1))
+        if len(v) > 2:
+            corners.append(v[1:-1][_convex_toward(v, origin, params.corner_cos)])
+    walls = np.concatenate(segments) if segments else np.zeros((0, 2, 2))
+    jambs = np.concatenate([pts[edge]] + corners) if corners else pts[edge]
+    return WallFeatures(walls, doorways(jambs, walls, params), jambs)
+
+
+def _convex_toward(v: np.ndarray, origin: np.ndarray, corner_cos: float) -> np.ndarray:
+    """Which inner vertices of a simplified wall v (n, 2) are corners pointing
+    at the sensor: a sharp turn, with the vertex on the sensor's side of the
+    chord between its neighbours."""
+    a, m, b = v[:-2], v[1:-1], v[2:]
+    d1, d2 = m - a, b - m
+    cos = np.einsum("ij,ij->i", d1, d2) / (np.hypot(*d1.T) * np.hypot(*d2.T))
+    chord = b - a
+
+    def side(p):
+        rel = p - a
+        return chord[:, 0] * rel[:, 1] - chord[:, 1] * rel[:, 0]
+
+    return (cos < corner_cos) & (side(m) * side(origin[None, :]) > 0)
+
+
+def doorways(jambs: np.ndarray, walls: np.ndarray, params: RegionParams) -> np.ndarray:
+    """(D, 2, 2) jamb pairs min_gap .. 2 * half_gap apart beyond each of which
+    the wall goes on in line: some wall segment (walls (M, 2, 2)) through the
+    jamb, along the line through the two jambs, reaching jamb_beyond[0] past it."""
+    if len(jambs) < 2 or len(walls) == 0:
+        return np.zeros((0, 2, 2))
+    i, j = np.triu_indices(len(jambs), 1)
+    gap = np.hypot(*(jambs[i] - jambs[j]).T)
+    ok = (gap >= params.min_gap) & (gap <= 2 * params.half_gap)
+    i, j, gap = i[ok], j[ok], gap[ok]
+    if len(i) == 0:
+        return np.zeros((0, 2, 2))
+    g = (jambs[i] - jambs[j]) / gap[:, None]          # from jamb j to jamb i
+    d = walls[:, 1] - walls[:, 0]
+    length = np.hypot(*d.T)
+    dirs = d / np.maximum(length, 1e-9)[:, None]
+
+    def goes_on(at, direction):
+        in_line = np.abs(direction[:, None, 0] * dirs[None, :, 1] - direction[:, None, 1] * dirs[None, :, 0])
+        rel = walls[None, :, :, :] - at[:, None, None, :]                # (P, M, 2 ends, 2)
+        along = np.einsum("pmek,pk->pme", rel, direction)
+        off = np.abs(dirs[None, :, 0] * rel[..., 0, 1] - dirs[None, :, 1] * rel[..., 0, 0])  # jamb to the wall's line
+        lo, hi = params.jamb_beyond
+        return np.any((in_line < params.jamb_in_line) & (off < params.jamb_offset) &
+                      (along.max(axis=2) > lo) & (along.min(axis=2) < hi), axis=1)
+
+    both = goes_on(jambs[i], g) & goes_on(jambs[j], -g)
+    return np.stack([jambs[i][both], jambs[j][both]], axis=1)
 
 
 class WallMemory:
     """The walls of the last `span_s` seconds of scans, one scan kept per
     `every_s`: a LIDAR cannot see the wall right beside it, so as the chair's
     front enters a doorway the faces either side of the door are seen only
-    from farther back. Over a second odometry drift is negligible."""
+    from farther back. Over a second odometry drift is negligible. The
+    merged features are built once per change, not per question."""
 
     def __init__(self, span_s: float = 1.0, every_s: float = 0.25):
         self.span_us, self.every_us = int(span_s * 1e6), int(every_s * 1e6)
         self.kept: dict[str, list[tuple[int, WallFeatures]]] = {}
         self.latest: dict[str, tuple[int, WallFeatures]] = {}
+        self._merged: WallFeatures | None = None
 
     def add(self, source: str, utime: int, features: WallFeatures) -> None:
         self.latest[source] = (utime, features)
@@ -145,61 +243,39 @@ class WallMemory:
             kept.append((utime, features))
         while utime - kept[0][0] > self.span_us:
             kept.pop(0)
+        self._merged = None
 
     def features(self) -> WallFeatures | None:
-        parts = [f for src, kept in self.kept.items() for u, f in kept if u != self.latest[src][0]]
-        parts += [f for _, f in self.latest.values()]
-        return WallFeatures.merge(parts) if parts else None
+        if self._merged is None and self.latest:
+            parts = [f for src, kept in self.kept.items() for u, f in kept if u != self.latest[src][0]]
+            self._merged = WallFeatures.merge(parts + [f for _, f in self.latest.values()])
+        return self._merged
 
 
-def separated_by_wall(chair_xy, tag_xy, walls: WallFeatures | None, params: RegionParams) -> bool:
-    """True when a wall (solid or with a doorway) lies between chair and tag: see the module doc."""
-    if walls is None:
-        return False
+def separated_by_wall(chair_xy, tags_xy, walls: WallFeatures | None, params: RegionParams) -> np.ndarray:
+    """(T,) bool: for each tag xy of tags_xy (T, 2), whether a barrier lies
+    between the chair and it (see the module doc). Vectorised over tags and barriers."""
+    tags_xy = np.asarray(tags_xy, float).reshape(-1, 2)
+    out = np.zeros(len(tags_xy), bool)
+    if walls is None or len(tags_xy) == 0:
+        return out
+    seg = walls.barriers
+    if len(seg) == 0:
+        return out
     chair_xy = np.asarray(chair_xy, float)
-    v = np.asarray(tag_xy, float) - chair_xy
-    L = float(np.hypot(*v))
-    if L < 1e-6:
-        return False
-    u = v / L
-    lo, hi = params.start_margin, L - params.end_margin
-
-    def along_across(p):
-        rel = p - chair_xy
-        return rel @ u, u[0] * rel[..., 1] - u[1] * rel[..., 0]
-
-    def crossing(sa, da, sb, db):
-        """Where segments a-b with da, db on opposite sides cross the line, and whether in range."""
-        with np.errstate(divide="ignore", invalid="ignore"):
-            cross = sa + (sb - sa) * da / (da - db)
-        return (np.sign(da) != np.sign(db)) & (cross > lo) & (cross < hi)
-
-    if len(walls.links):
-        s, d = along_across(walls.links)
-        if np.any(crossing(s[:, 0], d[:, 0], s[:, 1], d[:, 1])):
-            return True
-    if len(walls.edges) < 2:
-        return False
-    s, d = along_across(walls.edges)
-    w = params.half_gap
-    keep = (s > lo - w) & (s < hi + w) & (np.abs(d) < 2 * w)
-    s, d, pts = s[keep], d[keep], walls.edges[keep]
-    close = (s[:, None] - s[None, :]) ** 2 + (d[:, None] - d[None, :]) ** 2 <= (2 * w) ** 2
-    pairs = np.argwhere(np.triu(close & crossing(s[:, None], d[:, None], s[None, :], d[None, :])))
-    return any(_wall_goes_on(pts[i], pts[j], walls.links, params) and
-               _wall_goes_on(pts[j], pts[i], walls.links, params) for i, j in pairs)
-
-
-def _wall_goes_on(edge, other, links: np.ndarray, params: RegionParams) -> bool:
-    """A doorway's jamb ends a wall that runs on along the line of the gap:
-    some LIDAR return lies on that line beyond the edge (away from the other jamb)."""
-    g = edge - other
-    g = g / np.hypot(*g)
-    rel = links.reshape(-1, 2) - edge
-    along = rel @ g
-    off = np.abs(g[0] * rel[:, 1] - g[1] * rel[:, 0])
-    return bool(np.any((along > params.jamb_beyond[0]) & (along < params.jamb_beyond[1]) &
-                       (off < params.jamb_offset)))
+    v = tags_xy - chair_xy
+    L = np.hypot(*v.T)
+    ok = L > 1e-6
+    u = v[ok] / L[ok, None]                                   # (T, 2)
+    rel = seg - chair_xy                                      # (M, 2, 2)
+    along = np.einsum("mek,tk->tme", rel, u)                  # (T, M, 2)
+    across = u[:, None, None, 0] * rel[None, ..., 1] - u[:, None, None, 1] * rel[None, ..., 0]
+    da, db = across[..., 0], across[..., 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cross = along[..., 0] + (along[..., 1] - along[..., 0]) * da / (da - db)
+    hi = (L[ok] - params.end_margin)[:, None]
+    out[ok] = np.any((np.sign(da) != np.sign(db)) & (cross > params.start_margin) & (cross < hi), axis=1)
+    return out
 
 
 def vote(chair_xy, tags: list[RememberedTag], params: RegionParams) -> dict[str, float]:
@@ -209,6 +285,16 @@ def vote(chair_xy, tags: list[RememberedTag], params: RegionParams) -> dict[str,
         d = max(float(np.hypot(*(t.pos[:2] - chair_xy))), params.min_distance)
         scores[t.type] = scores.get(t.type, 0.0) + 1.0 / d ** 2
     return scores
+
+
+def in_front(chair_xy, tag: RememberedTag, params: RegionParams) -> bool:
+    """Whether the chair may be on the side a tag faces (tags face into their
+    region): not clearly behind the plane of its face, allowing for the
+    error of a face normal estimated from a small, far or oblique tag."""
+    if tag.normal is None:
+        return True
+    rel = chair_xy - tag.pos[:2]
+    return float(rel @ tag.normal) > -(params.behind_margin + params.normal_error * float(np.hypot(*rel)))
 
 
 @dataclass
@@ -232,39 +318,42 @@ class RegionTracker:
     _known: str = ""                                  # last non-empty adopted type
     _known_support: set = field(default_factory=set)  # and the tags that supported it
 
-    def remember(self, utime: int, tag_id: int, tag_type: str, pos) -> None:
+    def remember(self, utime: int, tag_id: int, tag_type: str, pos, normal=None) -> None:
         pos = np.asarray(pos, float)
+        normal = None if normal is None else np.asarray(normal, float)
         for t in self.tags:
             if t.id == tag_id and np.hypot(*(t.pos[:2] - pos[:2])) < self.params.merge_radius:
                 t.count += 1
                 t.pos += (pos - t.pos) * max(self.params.follow, 1.0 / t.count)
                 t.last_utime = max(t.last_utime, utime)
+                if normal is not None:
+                    t.normal = normal
                 return
-        self.tags.append(RememberedTag(tag_id, tag_type, pos.copy(), 1, utime))
+        self.tags.append(RememberedTag(tag_id, tag_type, pos.copy(), 1, utime, normal))
 
     def update(self, utime: int, chair_xy, sightings, walls: WallFeatures | None) -> RegionEstimate:
-        """One frame set: sightings are (id, region type, world pos) of region tags
-        seen now; walls are the latest LIDAR scans' wall_features."""
-        for tag_id, tag_type, pos in sightings:
-            self.remember(utime, tag_id, tag_type, pos)
+        """One frame set: sightings are (id, region type, world pos[, face normal xy])
+        of region tags seen now; walls are the recent LIDAR scans' wall_features."""
+        for s in sightings:
+            self.remember(utime, *s[:3], *s[3:4])
         p = self.params
         self.tags = [t for t in self.tags if utime - t.last_utime <= p.memory_s * 1e6]
         chair_xy = np.asarray(chair_xy, float)
         near = [t for t in self.tags if np.hypot(*(t.pos[:2] - chair_xy)) <= p.max_range]
-        here = [t for t in near if not separated_by_wall(chair_xy, t.pos[:2], walls, p)]
-        fresh = [t for t in here if utime - t.last_utime <= p.fresh_s * 1e6]
-        scores = vote(chair_xy, fresh or here, p)
-        if not fresh and self.current in scores:
-            best = self.current          # memory keeps the region...
-        else:                            # ...and names a new one only when nothing fresh does
-            best = max(scores, key=scores.get) if scores else ""
+        apart = separated_by_wall(chair_xy, [t.pos[:2] for t in near], walls, p)
+        here = [t for t, a in zip(near, apart) if not a]
+        scores = vote(chair_xy, [t for t in here if in_front(chair_xy, t, p)], p)
+        best = max(scores, key=scores.get) if scores else ""
         total = sum(scores.values())
 
         if best == self._candidate:
             self._candidate_runs += 1
         else:
             self._candidate, self._candidate_runs = best, 1
-        if best != self.current and (not self.current or self._candidate_runs >= p.confirm_sets):
+        # the current type gone from the chair's space and another one in it: a wall
+        # decided, no need to wait (but the chair on a doorway's line may see neither side)
+        left = self.current not in scores and bool(best)
+        if best != self.current and (left or self._candidate_runs >= p.confirm_sets):
             self.current = best
         here_ids = {t.id for t in here}
         self.support = {t.id for t in here if t.type == self.current}
