@@ -32,7 +32,7 @@ from sim.cameras import cameras_from_spec  # noqa: E402
 from sim.floorgrid import build_grid  # noqa: E402
 from sim.raycast2d import SegmentCaster, solid_outlines  # noqa: E402
 from sim.scene import tag_quad_centre  # noqa: E402
-from sim.tag_model import CALIBRATION_PATH, TagArray, TagModelParams, WorldTag, sightings  # noqa: E402
+from sim.tag_model import CALIBRATION_PATH, CameraRig, TagArray, TagModelParams, WorldTag, sightings  # noqa: E402
 from sim.world import load_world  # noqa: E402
 
 
@@ -44,6 +44,7 @@ def collect(world_name, n_poses, renderer_name, rng, size):
     world = load_world(world_name)
     spec = load_chair_spec()
     cams = cameras_from_spec(spec, size)
+    rig = CameraRig(cams)
     tags = TagArray([WorldTag.facing(t.id, t.type, t.size, tag_quad_centre(t, world), t.yaw) for t in world.tags()])
     if renderer_name == "pybullet":
         from sim.renderer import SceneRenderer
@@ -64,7 +65,7 @@ def collect(world_name, n_poses, renderer_name, rng, size):
             k = rng.integers(len(rows))
             x, y = grid.xy(rows[k], cols[k])
             pose = (x, y, rng.uniform(-np.pi, np.pi))
-            cands = sightings(tags, cams, pose, occluder, everything)
+            cands = sightings(tags, rig, pose, occluder, everything)
             if not cands:
                 continue
             bar.update(1)

@@ -135,8 +135,9 @@ class KinematicChair:
         self.pose = new
         self.distance += abs(ds)
         n = self.noise
-        ds_o = ds * (1.0 + self.rng.normal(0.0, n.dist_noise))
-        dyaw_o = self.omega * dt * (1.0 + self.rng.normal(0.0, n.turn_noise)) + self.yaw_bias * abs(ds)
+        e_s, e_y = self.rng.standard_normal(2)       # one call: the same draws as two, in order
+        ds_o = ds * (1.0 + n.dist_noise * e_s)
+        dyaw_o = self.omega * dt * (1.0 + n.turn_noise * e_y) + self.yaw_bias * abs(ds)
         x, y, yaw = self.odom
-        self.odom = np.array([x + ds_o * np.cos(yaw + 0.5 * dyaw_o), y + ds_o * np.sin(yaw + 0.5 * dyaw_o),
+        self.odom = np.array([x + ds_o * math.cos(yaw + 0.5 * dyaw_o), y + ds_o * math.sin(yaw + 0.5 * dyaw_o),
                               wrap_angle(yaw + dyaw_o)])

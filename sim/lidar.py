@@ -55,7 +55,9 @@ def scan(lidar: Lidar, caster, chair_pose, rng: np.random.Generator,
     """(n,) float32 ranges of one scan from the chair at its true pose."""
     origin, heading = lidar.origin(chair_pose)
     r = caster.cast(origin, heading + lidar.rad0, lidar.step, lidar.n, lidar.max_range)
-    hit = np.isfinite(r)
-    out = np.full(lidar.n, lidar.max_range + 1.0, np.float32)
-    out[hit] = np.clip(r[hit] + rng.normal(0.0, noise_m, int(hit.sum())), 0.0, lidar.max_range)
-    return out
+    # a few whole-array ufuncs: at the chair's 80 scans per second their count is what costs
+    out = r + rng.normal(0.0, noise_m, lidar.n)
+    np.minimum(out, lidar.max_range, out=out)
+    np.maximum(out, 0.0, out=out)
+    out[r == np.inf] = lidar.max_range + 1.0
+    return out.astype(np.float32)

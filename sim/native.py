@@ -1,6 +1,6 @@
 """Build and load the simulator's C inner loops (sim/*.c) with the system C
 compiler, once per source version: the shared library is cached under
-sim.scene.cache_dir() by the source's hash, so editing the .c rebuilds it
+sim.scene.cache_dir() by its sources' hash, so editing a .c rebuilds it
 and concurrent processes share one build (each writes its own temporary
 file and renames it into place).
 
@@ -27,22 +27,23 @@ class NativeBuildError(RuntimeError):
     pass
 
 
-def load_library(source: Path) -> ctypes.CDLL:
-    """The shared library compiled from source (C), building it if needed."""
-    source = Path(source)
-    text = source.read_bytes()
-    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    digest = hashlib.sha256(text + " ".join(CFLAGS).encode()).hexdigest()[:16]
-    lib = cache_dir() / f"{source.stem}-{digest}.so"
+def load_library(*sources: Path) -> ctypes.CDLL:
+    """The shared library compiled from the C sources (named after the
+    first), building it if needed."""
+    sources = [Path(s) for s in sources]
+    digest = hashlib.sha256(b"".join(s.read_bytes() for s in sources) + " ".join(CFLAGS).encode()).hexdigest()[:16]
+    lib = cache_dir() / f"{sources[0].stem}-{digest}.so"
     if not lib.exists():
+        names = ", ".join(str(s) for s in sources)
+        compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
         if compiler is None:
-            raise NativeBuildError(f"{source}: no C compiler to build it (install gcc; deploy/setup.sh does)")
+            raise NativeBuildError(f"{names}: no C compiler to build them (install gcc; deploy/setup.sh does)")
         lib.parent.mkdir(parents=True, exist_ok=True)
         tmp = lib.with_suffix(f".{os.getpid()}.tmp")
-        done = subprocess.run([compiler, *CFLAGS, "-o", str(tmp), str(source), "-lm"],
+        done = subprocess.run([compiler, *CFLAGS, "-o", str(tmp), *map(str, sources), "-lm"],
                               capture_output=True, text=True)
         if done.returncode != 0:
             tmp.unlink(missing_ok=True)
-            raise NativeBuildError(f"{source}: {compiler} failed:\n{done.stderr.strip()}")
+            raise NativeBuildError(f"{names}: {compiler} failed:\n{done.stderr.strip()}")
         os.replace(tmp, lib)
     return ctypes.CDLL(str(lib))

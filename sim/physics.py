@@ -96,6 +96,7 @@ class PhysicsChair:
                                          forces=[WHEEL_TORQUE, WHEEL_TORQUE], physicsClientId=cid)
         self._joints = functools.partial(p.getJointStates, self.body, self.wheels, physicsClientId=cid)
         self._base = functools.partial(p.getBasePositionAndOrientation, self.body, physicsClientId=cid)
+        self._velocity = functools.partial(p.getBaseVelocity, self.body, physicsClientId=cid)
         self._targets = None
         self.set_wheel_speeds(0.0, 0.0)
         # settle onto the floor
@@ -133,9 +134,9 @@ class PhysicsChair:
                                    math.atan2(r10, r00)])
         return self._pose.copy()
 
-    def velocity(self) -> tuple[np.ndarray, np.ndarray]:
-        lin, ang = self.pb.getBaseVelocity(self.body)
-        return np.array(lin), np.array(ang)
+    def velocity(self) -> tuple[tuple, tuple]:
+        """Linear (m/s) and angular (rad/s) velocity of the base, world frame."""
+        return self._velocity()
 
     def wheel_angles(self, at: float) -> tuple[float, float]:
         """Wheel angles (rad) at clock time `at` (s): the last step's, turned

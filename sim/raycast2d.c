@@ -77,32 +77,37 @@ void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle
     }
 }
 
-/* blocked[i] = 1 when the open segment p_i q_i crosses a segment (proper
-   crossing: strictly inside p_i q_i, anywhere on the segment), else 0.
-   pq: rows (px, py, qx, qy). */
-void sight_blocked(const double *seg, int64_t m, const double *pq, int64_t n, uint8_t *blocked)
+/* 1 when the open segment p q', q' = q moved margin towards p, crosses a
+   segment (strictly inside p q', anywhere on the segment), else 0. */
+int sight_line_blocked(const double *seg, int64_t m, double px, double py, double qx, double qy, double margin)
 {
-    for (int64_t i = 0; i < n; i++) {
-        const double px = pq[4 * i], py = pq[4 * i + 1];
-        const double dx = pq[4 * i + 2] - px, dy = pq[4 * i + 3] - py;
-        const double lox = fmin(px, px + dx), hix = fmax(px, px + dx);
-        const double loy = fmin(py, py + dy), hiy = fmax(py, py + dy);
-        blocked[i] = 0;
-        for (int64_t k = 0; k < m; k++) {
-            const double ax = seg[4 * k], ay = seg[4 * k + 1], bx = seg[4 * k + 2], by = seg[4 * k + 3];
-            if (fmax(ax, bx) < lox || fmin(ax, bx) > hix || fmax(ay, by) < loy || fmin(ay, by) > hiy)
-                continue;
-            const double ex = bx - ax, ey = by - ay;
-            const double denom = dx * ey - dy * ex;
-            if (fabs(denom) <= 1e-12)
-                continue;
-            const double wx = ax - px, wy = ay - py;
-            const double s = (wx * ey - wy * ex) / denom;   /* along p q */
-            const double u = (wx * dy - wy * dx) / denom;   /* along the segment */
-            if (s > 0.0 && s < 1.0 && u >= 0.0 && u <= 1.0) {
-                blocked[i] = 1;
-                break;
-            }
-        }
+    double dx = qx - px, dy = qy - py;
+    const double len = fmax(hypot(dx, dy), 1e-12);
+    dx -= dx / len * margin;
+    dy -= dy / len * margin;
+    const double lox = fmin(px, px + dx), hix = fmax(px, px + dx);
+    const double loy = fmin(py, py + dy), hiy = fmax(py, py + dy);
+    for (int64_t k = 0; k < m; k++) {
+        const double ax = seg[4 * k], ay = seg[4 * k + 1], bx = seg[4 * k + 2], by = seg[4 * k + 3];
+        if (fmax(ax, bx) < lox || fmin(ax, bx) > hix || fmax(ay, by) < loy || fmin(ay, by) > hiy)
+            continue;
+        const double ex = bx - ax, ey = by - ay;
+        const double denom = dx * ey - dy * ex;
+        if (fabs(denom) <= 1e-12)
+            continue;
+        const double wx = ax - px, wy = ay - py;
+        const double s = (wx * ey - wy * ex) / denom;   /* along p q' */
+        const double u = (wx * dy - wy * dx) / denom;   /* along the segment */
+        if (s > 0.0 && s < 1.0 && u >= 0.0 && u <= 1.0)
+            return 1;
     }
+    return 0;
+}
+
+/* sight_line_blocked for n lines p_i q_i; p, q: rows (x, y). */
+void sight_blocked(const double *seg, int64_t m, const double *p, const double *q, int64_t n, double margin,
+                   uint8_t *blocked)
+{
+    for (int64_t i = 0; i < n; i++)
+        blocked[i] = (uint8_t)sight_line_blocked(seg, m, p[2 * i], p[2 * i + 1], q[2 * i], q[2 * i + 1], margin);
 }

@@ -26,13 +26,16 @@ _P = ctypes.c_void_p
 _I64, _F64 = ctypes.c_int64, ctypes.c_double
 
 
+SOURCE = Path(__file__).with_suffix(".c")
+
+
 @lru_cache(maxsize=1)
 def _native():
-    lib = load_library(Path(__file__).with_suffix(".c"))
+    lib = load_library(SOURCE)
     lib.cast_beams.restype = None
     lib.cast_beams.argtypes = [_P, _I64, _F64, _F64, _F64, _P, _P, _P, _I64, _F64, _P, _P]
     lib.sight_blocked.restype = None
-    lib.sight_blocked.argtypes = [_P, _I64, _P, _I64, _P]
+    lib.sight_blocked.argtypes = [_P, _I64, _P, _P, _I64, _F64, _P]
     return lib
 
 
@@ -61,7 +64,7 @@ class SegmentCaster:
     def __init__(self, segments: np.ndarray):
         segments = np.asarray(segments, float).reshape(-1, 2, 2)
         self._seg = np.ascontiguousarray(segments.reshape(-1, 4))      # rows ax, ay, bx, by
-        self._seg_ptr = self._seg.ctypes.data
+        self.pointer = self._seg_ptr = self._seg.ctypes.data          # for other C loops (tag_model.c)
         self._fans = {}                                   # (radstep, n) -> rel angles, their cos, sin
         self._lib = _native()
 
@@ -100,10 +103,9 @@ class SegmentCaster:
     def blocked(self, p: np.ndarray, q: np.ndarray, margin: float = 1e-3) -> np.ndarray:
         """(N,) bool: does the open segment p[i]-q[i] cross any segment,
         ignoring the last `margin` metres before q (the target's own wall)."""
-        p, q = np.atleast_2d(np.asarray(p, float)), np.atleast_2d(np.asarray(q, float))
-        d = q - p
-        L = np.linalg.norm(d, axis=1, keepdims=True)
-        pq = np.ascontiguousarray(np.concatenate([p, q - d / np.maximum(L, 1e-12) * margin], axis=1))
-        out = np.zeros(len(pq), np.uint8)
-        self._lib.sight_blocked(self._seg_ptr, len(self._seg), pq.ctypes.data, len(pq), out.ctypes.data)
-        return out.astype(bool)
+        p = np.ascontiguousarray(np.atleast_2d(p), float)
+        q = np.ascontiguousarray(np.atleast_2d(q), float)
+        out = np.empty(len(p), np.uint8)
+        self._lib.sight_blocked(self._seg_ptr, len(self._seg), p.ctypes.data, q.ctypes.data, len(p), float(margin),
+                                out.ctypes.data)
+        return out.view(bool)

@@ -45,7 +45,7 @@ from .cameras import cameras_from_spec
 from .lidar import lidars_from_spec, scan
 from .raycast2d import SegmentCaster, solid_outlines
 from .scene import tag_quad_centre
-from .tag_model import TagArray, TagModelParams, WorldTag, detect
+from .tag_model import CameraRig, TagArray, TagModelParams, WorldTag, detect
 from .world import World, load_world
 
 FIDELITIES = ("full", "fast", "kinematic")
@@ -101,6 +101,7 @@ class Simulator(Process):
                                step=np.radians(lidar_step_deg) if lidar_step_deg else l.step)
                        for l in lidars_from_spec(self.spec)]
         self.cameras = cameras_from_spec(self.spec, camera_size)
+        self.rig = CameraRig(self.cameras)
         self.lidar_casters = {l.channel: SegmentCaster(solid_outlines(self.world, l.z)) for l in self.lidars}
         cam_z = float(np.mean([c.mount.t[2] for c in self.cameras]))
         self.occluder = SegmentCaster(solid_outlines(self.world, cam_z))
@@ -276,7 +277,7 @@ class Simulator(Process):
         if odom is None:
             self.counts["no_pose"] += 1
             return
-        dets = detect(self.world_tags, self.cameras, self.true_pose(), odom, self.occluder,
+        dets = detect(self.world_tags, self.rig, self.true_pose(), odom, self.occluder,
                       self.tag_params, self.rng_tags)
         msg = tag_detection_list_t()
         msg.utime = self.clock.now_us()

@@ -25,8 +25,11 @@ drift shows in them exactly as it does for the real observer.
 """
 from __future__ import annotations
 
+import ctypes
 import json
+import math
 from dataclasses import asdict, dataclass, fields
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +37,9 @@ import numpy as np
 from procs.observer.detector import CameraTag, detection_msg
 from procs.observer.tag_pose import tag_corners
 
+from . import raycast2d
 from .cameras import Camera, body_to_world
+from .native import load_library
 
 CALIBRATION_PATH = Path(__file__).resolve().with_name("tag_model.json")
 
@@ -108,66 +113,70 @@ class TagArray:
 
     def __init__(self, tags: list[WorldTag]):
         self.tags = list(tags)
-        self.corners = np.array([t.corners() for t in tags]).reshape(-1, 4, 3)
-        self.centres = np.array([t.centre for t in tags]).reshape(-1, 3)
-        self.normals = np.array([-t.R[:, 2] for t in tags]).reshape(-1, 3)   # face normals
+        # contiguous float64: the C loop reads them in place
+        self.corners = np.ascontiguousarray(np.array([t.corners() for t in tags], float).reshape(-1, 4, 3))
+        self.centres = np.ascontiguousarray(np.array([t.centre for t in tags], float).reshape(-1, 3))
+        self.normals = np.ascontiguousarray(np.array([-t.R[:, 2] for t in tags], float).reshape(-1, 3))
         self.max_size = max((t.size for t in self.tags), default=0.0)
+        self.rotations = np.ascontiguousarray(np.array([t.R for t in tags], float).reshape(-1, 3, 3))
+        self.pointers = (self.corners.ctypes.data, self.centres.ctypes.data, self.normals.ctypes.data,
+                         self.rotations.ctypes.data)
 
     def __len__(self) -> int:
         return len(self.tags)
 
 
-def sightings(tag_array: TagArray, cameras: list[Camera], chair_pose, occluder,
+class CameraRig:
+    """The chair's cameras as arrays, built once: intrinsics, image sizes and
+    mounts (optical frame -> body)."""
+
+    def __init__(self, cameras: list[Camera]):
+        self.cameras = list(cameras)
+        self.K = np.array([c.K for c in cameras], float).reshape(-1, 4)       # fx, fy, cx, cy
+        self.size = np.array([[c.width, c.height] for c in cameras], float).reshape(-1, 2)
+        self.mount_R = np.array([c.mount.R for c in cameras], float).reshape(-1, 3, 3)
+        self.mount_t = np.array([c.mount.t for c in cameras], float).reshape(-1, 3)
+        self.max_fx = float(self.K[:, 0].max(initial=0.0))
+        self.pointers = (self.mount_R.ctypes.data, self.mount_t.ctypes.data, self.K.ctypes.data, self.size.ctypes.data)
+
+    def __len__(self) -> int:
+        return len(self.cameras)
+
+
+OUT_COLS = 23      # tag_model.c: passes, L, p, corners' pixels (8), t_cam (3), R_cam (9)
+SIGHT_MARGIN_M = 0.02   # sight lines end this short of the tag: its own wall
+
+
+@lru_cache(maxsize=1)
+def _native():
+    P, I64, F64 = ctypes.c_void_p, ctypes.c_int64, ctypes.c_double
+    lib = load_library(Path(__file__).with_suffix(".c"), raycast2d.SOURCE)
+    lib.tag_views.restype = None
+    lib.tag_views.argtypes = [P, P, P, P, I64, F64, F64, F64, F64, P, P, P, P, I64, *[F64] * 6, P, I64, F64, P]
+    return lib
+
+
+def sightings(tag_array: TagArray, rig: CameraRig, chair_pose, occluder,
               params: TagModelParams) -> list[Sighting]:
     """Every tag each camera could see from the chair's true pose, with its
-    detection probability. occluder.blocked(p, q) tests sight lines in the
-    plane. Vectorised over cameras and tags; only the survivors' sight
-    lines are cast."""
-    out = []
-    if not len(tag_array) or not cameras:
-        return out
+    detection probability, in (camera, tag) order; occluder is the
+    SegmentCaster of the walls and tall landmarks at the cameras' height.
+    The whole test is one C loop (tag_model.c): in numpy, a frame set's
+    few dozen calls on a few dozen tags cost ten times more."""
+    n, ncam = len(tag_array), len(rig)
+    if not n or not ncam:
+        return []
     x, y, yaw = (float(v) for v in chair_pose)
-    K = np.array([c.K for c in cameras])                                 # (C, 4): fx, fy, cx, cy
-    # beyond f * size / min_edge_px no tag can be found: drop those first
-    reach = K[:, 0].max() * tag_array.max_size / max(params.min_edge_px, 1.0) + 1.0
-    d = tag_array.centres[:, :2] - (x, y)
-    near = np.flatnonzero(np.einsum("ij,ij->i", d, d) <= reach * reach)
-    if len(near) == 0:
-        return out
-    corners, centres, normals = tag_array.corners[near], tag_array.centres[near], tag_array.normals[near]
-    body = body_to_world((x, y, yaw))
-    R = body.R @ np.stack([c.mount.R for c in cameras])                  # (C, 3, 3) optical -> world
-    t = np.stack([c.mount.t for c in cameras]) @ body.R.T + body.t       # (C, 3)
-    to_cam = t[:, None, :] - centres[None]                               # (C, N, 3)
-    dist = np.linalg.norm(to_cam, axis=2)
-    facing = np.einsum("nj,cnj->cn", normals, to_cam) >= np.cos(np.radians(params.max_view_angle_deg)) * dist
-    # the rest only for (camera, tag) pairs still in, in the same (camera, tag) order
-    ci, ti = np.nonzero(facing)
-    if len(ci) == 0:
-        return out
-    pc = np.einsum("mkj,mji->mki", corners[ti] - t[ci, None, :], R[ci])   # world -> optical: R^T (p - t)
-    size = np.array([[c.width, c.height] for c in cameras], float)[ci, None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        px = K[ci, None, :2] * pc[..., :2] / pc[..., 2:] + K[ci, None, 2:]     # (M, 4, 2)
-        m = params.margin_px
-        ok = np.all(pc[..., 2] > 0.05, axis=1) & np.all((px >= m) & (px <= size - m), axis=(1, 2))
-        L = np.hypot(*(px - px[:, [1, 2, 3, 0]]).transpose(2, 0, 1)).min(axis=1)
-    with np.errstate(over="ignore"):
-        p = (1.0 - params.base_miss) / (1.0 + np.exp(-(L - params.edge50_px) / params.edge_scale_px))
-    ok &= (p >= 1e-3) & (L >= params.min_edge_px)
-    ok = np.flatnonzero(ok)
-    if len(ok) == 0:
-        return out
-    ci, ti, L, p, px = ci[ok], ti[ok], L[ok], p[ok], px[ok]
-    # sight lines to the two vertical edges and the centre of each candidate
-    targets = np.concatenate([corners[ti, 0, :2], corners[ti, 1, :2], centres[ti, :2]])
-    origins = np.tile(t[ci, :2], (3, 1))
-    blocked = occluder.blocked(origins, targets, margin=0.02).reshape(3, len(ci)).any(axis=0)
-    for j in np.flatnonzero(~blocked):
-        c, tag = ci[j], tag_array.tags[near[ti[j]]]
-        out.append(Sighting(tag, cameras[c], float(L[j]), float(p[j]), R[c].T @ (tag.centre - t[c]),
-                            R[c].T @ tag.R, px[j]))
-    return out
+    # beyond f * size / min_edge_px no tag can be found
+    reach = rig.max_fx * tag_array.max_size / max(params.min_edge_px, 1.0) + 1.0
+    views = np.empty((ncam * n, OUT_COLS))
+    _native().tag_views(*tag_array.pointers, n, x, y, yaw, reach, *rig.pointers, ncam,
+                        math.cos(math.radians(params.max_view_angle_deg)), params.margin_px, params.edge50_px,
+                        params.edge_scale_px, params.base_miss, params.min_edge_px,
+                        occluder.pointer, len(occluder), SIGHT_MARGIN_M, views.ctypes.data)
+    return [Sighting(tag_array.tags[i % n], rig.cameras[i // n], float(views[i, 1]), float(views[i, 2]),
+                     views[i, 11:14], views[i, 14:23].reshape(3, 3), views[i, 3:11].reshape(4, 2))
+            for i in np.flatnonzero(views[:, 0])]
 
 
 def _small_rotation(w: np.ndarray) -> np.ndarray:
@@ -193,13 +202,13 @@ def noisy_camera_tag(s: Sighting, params: TagModelParams, rng: np.random.Generat
     return CameraTag(s.tag.id, margin, 0, corners, R, t, params.sigma_px)
 
 
-def detect(tag_array: TagArray, cameras, chair_pose_true, odom_pose, occluder, params: TagModelParams,
+def detect(tag_array: TagArray, rig: CameraRig, chair_pose_true, odom_pose, occluder, params: TagModelParams,
            rng: np.random.Generator) -> list:
     """tag_detection_t messages for one frame set: sightings from the true
     pose, misses drawn, noise added, world poses from the odometry pose."""
     odom = body_to_world(odom_pose)
     out = []
-    for s in sightings(tag_array, cameras, chair_pose_true, occluder, params):
+    for s in sightings(tag_array, rig, chair_pose_true, occluder, params):
         if rng.random() >= s.p_detect:
             continue
         out.append(detection_msg(noisy_camera_tag(s, params, rng), s.tag.type, s.camera.channel,

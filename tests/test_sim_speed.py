@@ -141,3 +141,52 @@ def test_bounded_collision_checks_give_the_same_drive_as_checking_every_step(lob
     assert chairs[0].collisions == chairs[1].collisions > 20
     assert chairs[0].distance > 25.0
     assert evaluations[0] < 0.7 * evaluations[1]
+
+
+def test_tag_sightings_equal_projecting_each_tag_into_each_camera(lobby):
+    """The tag model's C loop against its definition, one camera and one
+    tag at a time with the cameras' own projection: same (camera, tag)
+    pairs in the same order, the same edge lengths, probabilities, corner
+    pixels and tag poses in the camera."""
+    from sim.cameras import cameras_from_spec
+    from sim.scene import tag_quad_centre
+    from sim.tag_model import CameraRig, TagArray, TagModelParams, WorldTag, sightings
+    cams = cameras_from_spec(SPEC)
+    tags = TagArray([WorldTag.facing(t.id, t.type, t.size, tag_quad_centre(t, lobby), t.yaw) for t in lobby.tags()])
+    occluder = SegmentCaster(solid_outlines(lobby, float(np.mean([c.mount.t[2] for c in cams]))))
+    params = TagModelParams.load()
+    rig = CameraRig(cams)
+    rng = np.random.default_rng(3)
+    seen = 0
+    for xy in inside_points(lobby, 150, rng):
+        pose = (*xy, rng.uniform(-math.pi, math.pi))
+        plain = []
+        for cam in cams:
+            view = cam.in_world(pose)
+            for tag in tags.tags:
+                to_cam = view.t - tag.centre
+                if np.dot(-tag.R[:, 2], to_cam) < math.cos(math.radians(params.max_view_angle_deg)) * np.linalg.norm(to_cam):
+                    continue
+                pc = (tag.corners() - view.t) @ view.R
+                if np.any(pc[:, 2] <= 0.05):
+                    continue
+                px = cam.project(pc)
+                m = params.margin_px
+                if np.any(px < m) or np.any(px > np.array([cam.width, cam.height]) - m):
+                    continue
+                L = min(np.hypot(*(px[k] - px[(k + 1) % 4])) for k in range(4))
+                p = (1 - params.base_miss) / (1 + math.exp(-(L - params.edge50_px) / params.edge_scale_px))
+                if p < 1e-3 or L < params.min_edge_px:
+                    continue
+                c = tag.corners()
+                if occluder.blocked(np.tile(view.t[:2], (3, 1)), np.array([c[0, :2], c[1, :2], tag.centre[:2]]),
+                                    margin=0.02).any():
+                    continue
+                plain.append((cam.channel, tag.id, [L, p, *px.ravel(), *view.R.T @ (tag.centre - view.t),
+                                                    *(view.R.T @ tag.R).ravel()]))
+        fast = [(s.camera.channel, s.tag.id, [s.edge_px, s.p_detect, *s.corners_px.ravel(), *s.t_cam, *s.R_cam.ravel()])
+                for s in sightings(tags, rig, pose, occluder, params)]
+        assert [f[:2] for f in fast] == [q[:2] for q in plain]
+        np.testing.assert_allclose([f[2] for f in fast], [q[2] for q in plain], rtol=1e-9, atol=1e-9)
+        seen += len(plain)
+    assert seen > 30                                    # the poses did see tags

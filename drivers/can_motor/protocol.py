@@ -89,8 +89,11 @@ FRAME_IDS = {m.name: m.frame_id for m in database().messages}
 _NAMES = {fid: name for name, fid in FRAME_IDS.items()}
 
 
+_CYCLE_S = {m.name: m.cycle_time / 1000.0 for m in database().messages}
+
+
 def cycle_time_s(name: str) -> float:
-    return database().get_message_by_name(name).cycle_time / 1000.0
+    return _CYCLE_S[name]
 
 
 def _crc8_table() -> tuple:
@@ -106,17 +109,27 @@ def _crc8_table() -> tuple:
 _CRC8_TABLE = _crc8_table()
 
 
-def crc8(data: bytes) -> int:
-    """CRC-8/SAE-J1850: poly 0x1D, init 0xFF, no reflection, xorout 0xFF."""
-    crc = 0xFF
+def _crc8_register(data, crc: int = 0xFF) -> int:
+    """The CRC-8/SAE-J1850 register after data, from crc (before the final XOR)."""
     for byte in data:
         crc = _CRC8_TABLE[crc ^ byte]
-    return crc ^ 0xFF
+    return crc
+
+
+def crc8(data: bytes) -> int:
+    """CRC-8/SAE-J1850: poly 0x1D, init 0xFF, no reflection, xorout 0xFF."""
+    return _crc8_register(data) ^ 0xFF
+
+
+@lru_cache(maxsize=None)
+def _id_register(frame_id: int) -> int:
+    return _crc8_register((frame_id & 0xFF, (frame_id >> 8) & 0xFF))
 
 
 def frame_crc(frame_id: int, data: bytes) -> int:
-    """The CRC byte of a frame: over the id (2 bytes, low first) and data[0:7]."""
-    return crc8(bytes((frame_id & 0xFF, (frame_id >> 8) & 0xFF)) + bytes(data[:7]))
+    """The CRC byte of a frame: over the id (2 bytes, low first) and data[0:7]
+    (the register after the id is kept per id: it is the same every frame)."""
+    return _crc8_register(data[:7], _id_register(frame_id)) ^ 0xFF
 
 
 def tick_delta(new: int, old: int) -> int:
