@@ -21,7 +21,7 @@ from test_planner_process import behaviours
 
 
 def true_map_episode(world, direction, method, seed, fidelity="kinematic", policy=None, expert=None,
-                     beta=0.0, particles=None, charge_compute=False):
+                     beta=0.0, particles=None, charge_compute=False, max_time_s=150.0):
     start = direction.start_pose(world)
     frame = Frame.of(start)
     goal_type = world.region_by_id(direction.goal["region"]).type
@@ -36,7 +36,7 @@ def true_map_episode(world, direction, method, seed, fidelity="kinematic", polic
         comp.run_for(1.0)
         t0 = comp.clock.now()
         probe.publish(channels.BEHAVIORS, behaviours("d", [f"navigate(type:{goal_type})", "stop"]))
-        comp.run_for(150.0, stop=lambda: planner.follower.state != FOLLOWING and planner.follower.command_id == "d")
+        comp.run_for(max_time_s, stop=lambda: planner.follower.state != FOLLOWING and planner.follower.command_id == "d")
         return episode_result(world, direction, method, seed, truth, planner.follower, "d",
                               comp.clock.now() - t0, shortest_path_length(world, start[:2], direction.goal),
                               sim.counts["collisions"], hook)

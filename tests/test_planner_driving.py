@@ -83,7 +83,7 @@ def test_lidar_points_and_clearance_in_the_body_frame():
     ranges[0] = -1                        # no return
     pts = lidar_points(ranges, -np.pi / 2, np.pi / 10, (0.55, 0.0, 0.0))
     assert len(pts) == 10
-    assert obstacle_clearance(pts, p) == pytest.approx(0.55 + 1.5 - p.front_m)
+    assert obstacle_clearance(pts, p, p.body_margin_m) == pytest.approx(0.55 + 1.5 - p.front_m)
     path = np.array([[0.0, 0.0], [10.0, 0.0]])
     free = track((0, 0, 0), path, np.zeros((0, 2)), 1.0, p)
     near = track((0, 0, 0), path, pts, 1.0, p)
@@ -91,6 +91,11 @@ def test_lidar_points_and_clearance_in_the_body_frame():
     assert free.v > near.v > 0 and close.v == 0 and close.blocked
     side = track((0, 0, 0), path, np.array([[1.5, 2.0]]), 1.0, p)   # beside the corridor: ignored
     assert side.v == pytest.approx(free.v)
+    # A door jamb in the side margin, just outside the footprint: the chair
+    # creeps past it instead of stopping in the doorway.
+    jamb = np.array([[p.front_m + 0.1, p.half_width_m + 0.05]])
+    creep = track((0, 0, 0), path, jamb, 1.0, p)
+    assert not creep.blocked and 0 < creep.v <= p.creep_speed + 1e-9
     turn = track((0, 0, 0), np.array([[0.0, 0.0], [-5.0, 0.0]]), np.zeros((0, 2)), 0.0, p)
     assert turn.v == 0 and abs(turn.omega) == pytest.approx(p.max_yaw_rate)
 

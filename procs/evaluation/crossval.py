@@ -8,13 +8,13 @@ the prior approach). A trial's number is the mean ending distance error
 over its test directions. Kinematic simulation, as the paper's simplified
 map; one worker process runs whole trials.
 """
-import multiprocessing
 import time
 from dataclasses import asdict, dataclass
 
 import numpy as np
 from tqdm import tqdm
 
+from ..tools.workers import in_workers
 from .catalog import load_catalog
 from .experiments import shipped_direction_files
 from .report import plot_boxes
@@ -87,15 +87,9 @@ def cross_validation(params: CrossValParams, world_dirs=(), workers: int = 1, la
     t0 = time.perf_counter()
     bar = tqdm(total=len(tasks), desc="cross-validation", unit="trial", disable=not progress)
     trials = []
-    if workers <= 1 or len(tasks) <= 1:
-        for task in tasks:
-            trials.append(run_trial(task))
-            bar.update(1)
-    else:
-        with multiprocessing.get_context("spawn").Pool(min(workers, len(tasks))) as pool:
-            for t in pool.imap_unordered(run_trial, tasks):
-                trials.append(t)
-                bar.update(1)
+    for _, t in in_workers(run_trial, tasks, workers, tasks_per_worker=None):
+        trials.append(t)
+        bar.update(1)
     bar.close()
     trials.sort(key=lambda t: t["trial"])
     wall = time.perf_counter() - t0

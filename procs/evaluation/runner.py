@@ -11,13 +11,14 @@ W. An episode that raises is reported as a failure naming the job and the
 error, and the others go on.
 """
 import json
-import multiprocessing
 import time
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from tqdm import tqdm
+
+from ..tools.workers import in_workers
 
 
 @dataclass
@@ -49,11 +50,6 @@ def run_job(job: Job) -> tuple:
     return run, None
 
 
-def _indexed(arg):
-    i, job = arg
-    return i, run_job(job)
-
-
 def run_jobs(jobs: list, workers: int = 1, progress: bool = True, desc: str = "episodes",
              journal: Path | None = None) -> tuple:
     """Run every job; returns (runs in job order, failure lines). Each run
@@ -76,14 +72,8 @@ def run_jobs(jobs: list, workers: int = 1, progress: bool = True, desc: str = "e
         bar.update(1)
         bar.set_postfix(success=f"{ok}/{bar.n}")
 
-    if workers <= 1 or len(jobs) <= 1:
-        for i, job in enumerate(jobs):
-            take(i, run_job(job))
-    else:
-        ctx = multiprocessing.get_context("spawn")
-        with ctx.Pool(min(workers, len(jobs)), maxtasksperchild=20) as pool:
-            for i, out in pool.imap_unordered(_indexed, list(enumerate(jobs)), chunksize=1):
-                take(i, out)
+    for i, out in in_workers(run_job, jobs, workers):
+        take(i, out)
     bar.close()
     runs = [r for r, _ in results if r is not None]
     failures = [f for _, f in results if f is not None]

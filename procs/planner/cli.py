@@ -33,6 +33,9 @@ def add_arguments(parser):
     t.add_argument("--alpha0", type=float, default=0.5, help="step size alpha0 (alpha_t = alpha0 / t^gamma)")
     t.add_argument("--gamma", type=float, default=0.5, help="step size decay exponent gamma")
     t.add_argument("--epochs", type=int, default=30, help="passes over the aggregate per iteration")
+    t.add_argument("--max-time", type=float, default=240.0, metavar="S",
+                   help="give up an episode after S simulated seconds (default %(default)s)")
+    t.add_argument("--workers", type=int, default=1, help="episodes run in this many processes (default 1)")
     t.add_argument("--only", nargs="*", metavar="ID", help="train on these direction ids only")
     t.add_argument("--true-map", action="store_true",
                    help="roll out on the true map (one sample) instead of the mapper's distribution: "
@@ -58,12 +61,12 @@ def run(args) -> int:
         print("chair planner train: no directions to train on", file=sys.stderr)
         return 2
     params = DaggerParams(iterations=args.iterations, beta0=args.beta0, decay=args.decay,
-                          fidelity=args.fidelity, particles=args.particles,
+                          fidelity=args.fidelity, particles=args.particles, max_time_s=args.max_time,
                           learn=LearnParams(lam=args.lam, alpha0=args.alpha0, gamma=args.gamma, epochs=args.epochs))
     extra = {"language_model_dir": args.language_model} if args.language_model else {}
     if args.true_map:
         extra["true_map"] = True
-    policy, history = dagger(directions, worlds, params, args.seed, run_episode, **extra)
+    policy, history = dagger(directions, worlds, params, args.seed, run_episode, workers=args.workers, **extra)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     policy.meta["command"] = "chair " + shlex.join(sys.argv[1:])

@@ -32,7 +32,8 @@ class ControlParams:
     rear_m: float = -0.45            # body x of the chair's rear edge
     body_margin_m: float = 0.02      # a LIDAR point this close to the footprint counts as contact
     horizon_s: float = 0.6           # how far ahead a command is checked against the LIDAR points
-    side_margin_m: float = 0.10      # extra corridor width each side
+    side_margin_m: float = 0.10      # extra corridor width each side (slows, never stops, the chair)
+    creep_speed: float = 0.2         # m/s past obstacles in that margin only
     stop_gap_m: float = 0.25         # stand still when an obstacle is this close ahead of the front
     slow_zone_m: float = 1.5         # slow down linearly over this gap beyond stop_gap_m
     dt: float = 0.05                 # s, control period (20 Hz)
@@ -85,12 +86,13 @@ def lookahead_point(xy, path: np.ndarray, lookahead_m: float) -> tuple:
     return pt, float(s[-1] - s_here + np.hypot(*(proj[k] - xy)))
 
 
-def obstacle_clearance(points_body: np.ndarray, p: ControlParams) -> float:
-    """Free distance (m) ahead of the chair's front edge in its swept corridor."""
+def obstacle_clearance(points_body: np.ndarray, p: ControlParams, side_m: float) -> float:
+    """Free distance (m) ahead of the chair's front edge in the corridor
+    half_width_m + side_m either side of its centre line."""
     if len(points_body) == 0:
         return np.inf
     x, y = points_body[:, 0], points_body[:, 1]
-    ahead = (x > p.front_m - 0.05) & (np.abs(y) < p.half_width_m + p.side_margin_m)
+    ahead = (x > p.front_m - 0.05) & (np.abs(y) < p.half_width_m + side_m)
     return float(x[ahead].min() - p.front_m) if ahead.any() else np.inf
 
 
@@ -129,6 +131,15 @@ def safe_command(points_body: np.ndarray, v: float, omega: float, p: ControlPara
     return 0.0, 0.0, True
 
 
+def _braking_speed(gap: float, p: ControlParams) -> float:
+    """Speed from which the chair stops stop_gap_m short of an obstacle gap
+    ahead, and slows linearly over slow_zone_m before it."""
+    if not np.isfinite(gap):
+        return np.inf
+    room = max(0.0, gap - p.stop_gap_m)
+    return min(np.sqrt(2 * p.max_decel * room), p.max_speed * room / p.slow_zone_m)
+
+
 def track(pose, path: np.ndarray, obstacles_body: np.ndarray, v_prev: float,
           p: ControlParams) -> Command:
     """One control step from pose (x, y, yaw) along path (P, 2)."""
@@ -145,9 +156,14 @@ def track(pose, path: np.ndarray, obstacles_body: np.ndarray, v_prev: float,
         w = float(np.clip(2.0 * alpha, -p.max_yaw_rate, p.max_yaw_rate))
         v, w, blocked = safe_command(obstacles_body, 0.0, w, p)
         return Command(v, w, blocked=blocked)
-    gap = obstacle_clearance(obstacles_body, p)
-    room = max(0.0, gap - p.stop_gap_m)
-    v_brake = min(np.sqrt(2 * p.max_decel * room), p.max_speed * room / p.slow_zone_m) if np.isfinite(gap) else np.inf
+    # What lies in the footprint's own corridor stops the chair; what lies only
+    # in the margin beside it (a door jamb the chair passes 5 cm from) slows it
+    # to creep_speed, and the footprint sweep below keeps it off the jamb.
+    gap = obstacle_clearance(obstacles_body, p, p.body_margin_m)
+    side_gap = obstacle_clearance(obstacles_body, p, p.side_margin_m)
+    v_brake = _braking_speed(gap, p)
+    if side_gap < gap:
+        v_brake = min(v_brake, max(p.creep_speed, _braking_speed(side_gap, p)))
     v_end = np.sqrt(2 * p.max_decel * 0.5 * remaining)
     curvature = 2.0 * np.sin(alpha) / L
     v_curve = p.max_yaw_rate / max(abs(curvature), 1e-6)

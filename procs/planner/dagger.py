@@ -7,13 +7,16 @@ decisions, whoever acted); the labelled states are aggregated with those of
 the earlier iterations and the weights are retrained on the aggregate by
 the max-margin subgradient method (learning.py, eqs. (16)-(20)).
 Deterministic under a seed: episodes run on the simulated clock without
-charging compute time.
+charging compute time, each with its own seed, so the result does not
+depend on how many worker processes run them.
 """
 from dataclasses import asdict, dataclass, field
+from functools import partial
 
 import numpy as np
 from tqdm import tqdm
 
+from ..tools.workers import in_workers
 from .expert import Expert
 from .features import D
 from .learning import LearnParams, agreement, mean_loss, train_max_margin
@@ -28,6 +31,7 @@ class DaggerParams:
     K: int = 3
     fidelity: str = "kinematic"
     particles: int | None = None
+    max_time_s: float = 240.0    # per episode: beyond it a stuck policy only repeats its states
     learn: LearnParams = field(default_factory=LearnParams)
 
 
@@ -44,35 +48,50 @@ class IterationStats:
     epoch_objective: list
 
 
+_experts: dict = {}     # per worker process: building an expert costs a few distance fields
+
+
+def _episode(run_episode, episode_kw, task) -> dict:
+    """One DAgger rollout (a worker's task): the mixture policy acts, the expert labels."""
+    world, direction, seed, W, beta, params = task
+    key = (world.name, direction.id)
+    if key not in _experts:
+        _experts[key] = Expert(world, direction)
+    return run_episode(world, direction, "language", seed=seed, fidelity=params.fidelity,
+                       policy=BeliefPolicy(W, params.K), expert=_experts[key], beta=beta,
+                       particles=params.particles, charge_compute=False, max_time_s=params.max_time_s,
+                       **episode_kw)
+
+
 def dagger(directions, worlds: dict, params: DaggerParams, seed: int, run_episode, progress: bool = True,
-           **episode_kw) -> tuple:
-    """Train from scratch; returns (policy, [IterationStats]). episode_kw go to run_episode."""
+           workers: int = 1, **episode_kw) -> tuple:
+    """Train from scratch; returns (policy, [IterationStats]). episode_kw go
+    to run_episode; workers > 1 runs an iteration's episodes in that many
+    processes (run_episode must then be a module-level function)."""
     rng = np.random.default_rng(seed)
     W = np.zeros(params.K * D)
     t = 0
     demos, history = [], []
-    experts = {}
+    episode = partial(_episode, run_episode, episode_kw)
     for it in range(params.iterations):
         beta = params.beta0 * params.decay ** it
-        policy = BeliefPolicy(W, params.K)
-        successes, new = 0, 0
-        bar = tqdm(directions, desc=f"DAgger {it + 1}/{params.iterations} beta={beta:.2f}",
+        tasks = [(worlds[d.world], d, seed * 100003 + it * 1009 + k, W, beta, params)
+                 for k, d in enumerate(directions)]
+        runs = [None] * len(tasks)
+        bar = tqdm(total=len(tasks), desc=f"DAgger {it + 1}/{params.iterations} beta={beta:.2f}",
                    disable=not progress, unit="dir")
-        for k, d in enumerate(bar):
-            world = worlds[d.world]
-            if d.id not in experts:
-                experts[d.id] = Expert(world, d)
-            run = run_episode(world, d, "language", seed=seed * 100003 + it * 1009 + k,
-                              fidelity=params.fidelity, policy=policy, expert=experts[d.id], beta=beta,
-                              particles=params.particles, charge_compute=False, **episode_kw)
-            successes += run["success"]
-            new += len(run["demos"])
-            demos.extend(run["demos"])
-            bar.set_postfix(states=len(demos), success=f"{successes}/{k + 1}")
+        for k, run in in_workers(episode, tasks, workers):
+            runs[k] = run
+            bar.update(1)
+            bar.set_postfix(success=f"{sum(r['success'] for r in runs if r)}/{bar.n}")
+        bar.close()
+        new = [demo for run in runs for demo in run["demos"]]     # in direction order, whatever finished first
+        demos.extend(new)
+        successes = sum(r["success"] for r in runs)
         W, curve, t = train_max_margin(demos, W, params.learn, rng, t)
-        history.append(IterationStats(it + 1, beta, len(directions), successes / max(len(directions), 1), new,
-                                      len(demos), mean_loss(W, demos, params.learn.lam), agreement(W, demos),
-                                      curve))
+        history.append(IterationStats(it + 1, beta, len(directions), successes / max(len(directions), 1),
+                                      len(new), len(demos), mean_loss(W, demos, params.learn.lam),
+                                      agreement(W, demos), curve))
     meta = {"seed": seed, "dagger": {k: v for k, v in asdict(params).items() if k != "learn"},
             "learn": asdict(params.learn), "states": len(demos),
             "history": [asdict(h) for h in history]}

@@ -77,6 +77,7 @@ class Follower:
         #: on_decision(follower, record) -> index to execute or None (DAgger's expert hook)
         self.on_decision = on_decision
         self.grid: PlanningGrid | None = None
+        self._grid_key, self._grid_cells = None, None
         self.frontiers = np.zeros((0, 2))
         self.belief: Belief | None = None
         self.pose = None
@@ -99,10 +100,14 @@ class Follower:
         self.message = ""
 
     def set_grid(self, cells, resolution, origin, frontiers=()) -> None:
+        self.frontiers = np.asarray(frontiers, float).reshape(-1, 2)
+        key = (float(resolution), tuple(np.asarray(origin, float)), np.shape(cells))
+        if self.grid is not None and key == self._grid_key and np.array_equal(cells, self._grid_cells):
+            return      # the same grid again (the known map's, or no new scans): keep its caches
+        self._grid_key, self._grid_cells = key, np.array(cells, copy=True)
         self.grid = planning_grid(cells, resolution, origin, inflation_m=self.params.inflation_m,
                                   plan_resolution=self.params.plan_resolution,
                                   pad_m=self.params.pad_m, unknown_cost=self.params.unknown_cost)
-        self.frontiers = np.asarray(frontiers, float).reshape(-1, 2)
 
     def set_belief(self, belief: Belief) -> None:
         self.belief = belief

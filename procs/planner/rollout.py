@@ -141,12 +141,14 @@ class DaggerHook:
 def run_episode(world, direction, method: str, seed: int, fidelity: str = "kinematic",
                 policy=None, expert: Expert | None = None, beta: float = 0.0,
                 particles: int | None = None, charge_compute: bool = True,
-                language_model_dir=None, true_map: bool = False) -> dict:
+                language_model_dir=None, true_map: bool = False, max_time_s: float = MAX_TIME_S) -> dict:
     """Follow one direction; return the FORMATS.md run fields (plus `collisions`,
     `decisions` and, with an expert, `demos`: the labelled states).
     language_model_dir: a language model other than the committed one.
     true_map: the planner gets the true map (KnownMapSource) instead of the
-    mapper's distribution whatever the method (fast bootstrap training)."""
+    mapper's distribution whatever the method (fast bootstrap training).
+    max_time_s: give up after this long (FORMATS.md's limit by default;
+    DAgger uses less: a stuck policy keeps visiting the same state)."""
     from sim.world import shortest_path_length
     if fidelity not in FIDELITIES:
         raise ValueError(f"rollout fidelity must be one of {FIDELITIES}, not {fidelity!r}")
@@ -193,7 +195,7 @@ def run_episode(world, direction, method: str, seed: int, fidelity: str = "kinem
         def done():
             travelled = log.travelled_m - travelled0
             return (f.command_id == cmd.id and f.state != FOLLOWING) or \
-                comp.clock.now() - t0 > MAX_TIME_S or travelled > MAX_TRAVEL_FACTOR * max(shortest, 1.0)
+                comp.clock.now() - t0 > max_time_s or travelled > MAX_TRAVEL_FACTOR * max(shortest, 1.0)
 
         while not done():
             comp.run_for(0.5, stop=done)
