@@ -56,8 +56,10 @@ def scan(lidar: Lidar, caster, chair_pose, rng: np.random.Generator,
     origin, heading = lidar.origin(chair_pose)
     r = caster.cast(origin, heading + lidar.rad0, lidar.step, lidar.n, lidar.max_range)
     # a few whole-array ufuncs: at the chair's 80 scans per second their count is what costs
-    out = r + rng.normal(0.0, noise_m, lidar.n)
+    out = rng.standard_normal(lidar.n, dtype=np.float32)      # float32 draws: half the time of float64
+    out *= noise_m
+    out += r                                                 # misses stay inf
     np.minimum(out, lidar.max_range, out=out)
     np.maximum(out, 0.0, out=out)
     out[r == np.inf] = lidar.max_range + 1.0
-    return out.astype(np.float32)
+    return out

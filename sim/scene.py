@@ -19,8 +19,6 @@ from .tag_bitmaps import quad_edge, texture_file
 WORLD_GROUP = 1
 CHAIR_GROUP = 2
 FLOOR_GROUP = 4
-#: boxes per compound collision body (pybullet keeps at most 16 shapes of an array)
-COMPOUND_MAX = 16
 #: tags stand this far (m) proud of their wall's surface, so the wall never covers them
 TAG_STANDOFF = 0.004
 
@@ -91,32 +89,46 @@ def tag_quad_mesh(tag) -> tuple[list, list, list, list]:
     return [c.tolist() for c in corners], indices, uvs, [f.tolist()] * 4
 
 
+#: the 12 triangles of a box whose corners are numbered as in box_corners, counter-clockwise seen from outside
+BOX_TRIANGLES = ((0, 2, 1), (0, 3, 2), (4, 5, 6), (4, 6, 7), (0, 1, 5), (0, 5, 4), (1, 2, 6), (1, 6, 5),
+                 (2, 3, 7), (2, 7, 6), (3, 0, 4), (3, 4, 7))
+
+
+def box_corners(centre, half, yaw: float) -> np.ndarray:
+    """(8, 3) corners of a box turned by yaw about z: the bottom face's four
+    counter-clockwise from (-x, -y), then the top face's."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    xy = np.array([(-1, -1), (1, -1), (1, 1), (-1, 1)], float) * half[:2]
+    xy = xy @ np.array([[c, s], [-s, c]]) + centre[:2]
+    z = np.array([centre[2] - half[2], centre[2] + half[2]])
+    return np.concatenate([np.column_stack([xy, np.full(4, zk)]) for zk in z])
+
+
 def build_collision_world(pb, world) -> int:
     """Collision shapes only, for a headless physics client: the floor plane
-    and static bodies whose compound shapes hold the wall and landmark boxes,
-    COMPOUND_MAX to a body (pybullet's limit per shape array; a handful of
-    bodies, not hundreds, keeps Bullet's broadphase cheap). Returns the
+    and ONE static concave triangle mesh holding every wall and landmark box
+    (12 triangles each). Bullet then tests the chair against one body
+    through the mesh's bounding-volume tree, which costs a step no more than
+    the floor alone; compound bodies of 16 boxes (pybullet's limit per shape
+    array), whose bounds span the building, cost 2.3 times as much, one body
+    per box 3.7 times (benchmarks/sim_rtf.py, stata_lobby). Returns the
     floor's body id."""
     t, H = world.wall_thickness, world.wall_height
-    half, pos, orn = [], [], []
+    boxes = []
     for a, b in world.wall_segments():
         d = b - a
         mid = 0.5 * (a + b)
-        half.append([float(np.linalg.norm(d)) / 2, t / 2, H / 2])
-        pos.append([mid[0], mid[1], H / 2])
-        orn.append(pb.getQuaternionFromEuler([0, 0, float(np.arctan2(d[1], d[0]))]))
+        boxes.append(box_corners(np.array([mid[0], mid[1], H / 2]), np.array([np.linalg.norm(d) / 2, t / 2, H / 2]),
+                                 float(np.arctan2(d[1], d[0]))))
     for lm in world.landmarks:
-        half.append((0.5 * lm.size).tolist())
-        pos.append([lm.at[0], lm.at[1], 0.5 * lm.size[2]])
-        orn.append(pb.getQuaternionFromEuler([0, 0, float(lm.yaw)]))
+        boxes.append(box_corners(np.array([lm.at[0], lm.at[1], 0.5 * lm.size[2]]), 0.5 * lm.size, float(lm.yaw)))
     floor = _world_body(pb, pb.createCollisionShape(pb.GEOM_PLANE), -1, [0, 0, 0], group=FLOOR_GROUP)
-    for k in range(0, len(half), COMPOUND_MAX):
-        part = slice(k, k + COMPOUND_MAX)
-        col = pb.createCollisionShapeArray([pb.GEOM_BOX] * len(half[part]), halfExtents=half[part],
-                                           collisionFramePositions=pos[part], collisionFrameOrientations=orn[part])
-        body = _world_body(pb, col, -1, [0, 0, 0])
-        if len(pb.getCollisionShapeData(body, -1)) != len(half[part]):
-            raise RuntimeError("pybullet dropped shapes of a compound: lower COMPOUND_MAX")
+    if boxes:
+        vertices = np.concatenate(boxes)
+        indices = (np.arange(len(boxes))[:, None, None] * 8 + np.array(BOX_TRIANGLES)[None]).ravel()
+        mesh = pb.createCollisionShape(pb.GEOM_MESH, vertices=vertices.tolist(), indices=indices.tolist(),
+                                       flags=pb.GEOM_FORCE_CONCAVE_TRIMESH)
+        _world_body(pb, mesh, -1, [0, 0, 0])
     return floor
 
 

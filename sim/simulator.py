@@ -24,6 +24,7 @@ seed gives the same run.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 from dataclasses import replace
 from pathlib import Path
@@ -249,7 +250,7 @@ class Simulator(Process):
             v, omega = self.chair.v, self.chair.omega
         else:
             lin, ang = self.physics.velocity()
-            v, omega = float(lin[0] * np.cos(pose[2]) + lin[1] * np.sin(pose[2])), float(ang[2])
+            v, omega = lin[0] * math.cos(pose[2]) + lin[1] * math.sin(pose[2]), ang[2]
         self.publish(channels.SIM_GROUND_TRUTH, pose_message(self.clock.now_us(), *pose, v, omega))
 
     def publish_scan(self, lidar) -> None:

@@ -41,8 +41,10 @@ class Composition:
                 break
             self.clock.set_us(deadline)
             for p in self.processes:
-                p.run_due()
-                self.drain()
+                # a process with nothing due has nothing to run nor to deliver
+                if p.next_deadline_us() <= self.clock.now_us():
+                    p.run_due()
+                    self.drain()
             if stop is not None and stop():
                 return
         self.clock.set_us(utime)
