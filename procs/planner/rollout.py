@@ -26,13 +26,13 @@ import numpy as np
 from chairlcm import nl_command_t
 
 from .. import channels
-from ..geometry import yaw_of
+from ..geometry import wrap_angle, yaw_of
 from ..runtime import Bus, Composition, Process
 from .expert import Expert
 from .follower import FOLLOWING
 from .learning import Demo
 from .process import Planner
-from .truemap import Frame, true_belief, true_grid_msg
+from .truemap import Frame, true_belief, true_grid_msg, wall_grid
 
 MAX_TIME_S = 600.0
 MAX_TRAVEL_FACTOR = 10.0
@@ -65,18 +65,48 @@ class WithoutAnnotations(Bus):
 
 class KnownMapSource(Process):
     """The `known_map` method's map: the true semantic map (one particle) and
-    the true occupancy grid, in the odometry frame, as the mapper would publish them."""
+    the true occupancy grid in the odometry frame, as the mapper would publish
+    them, for a chair localized in the known map: the odometry frame drifts
+    from the world (wheel slip), so the map is placed by the latest odometry
+    pose (POSE) against the true one (SIM_GROUND_TRUTH) and moved again when
+    the drift has changed. Without that, a true map fixed at the start pose
+    lies 0.85 m beside the LIDAR's walls after 30 m (measured in stata_lobby)."""
     name = "known_map"
+    MOVE_M, MOVE_RAD = 0.03, np.radians(0.3)     # re-place the map when the drift changes this much
 
     def __init__(self, bus, clock, world, frame: Frame, name: str | None = None):
         super().__init__(bus, clock, name=name)
-        from .belief import belief_to_msg
-        self.map_msg = belief_to_msg(true_belief(world, frame))
-        self.grid_msg = true_grid_msg(world, frame)
+        self.world, self.frame = world, frame
+        self._fg = wall_grid(world)
+        self._odom = self._true = None
+        self._place(frame)
+        self.subscribe(channels.POSE, self.on_pose)
+        self.subscribe(channels.SIM_GROUND_TRUTH, self.on_truth)
         self.every(0.5, self.publish_map)
         self.every(1.0, self.publish_grid)
 
+    def _place(self, frame: Frame) -> None:
+        from .belief import belief_to_msg
+        self.frame = frame
+        self.map_msg = belief_to_msg(true_belief(self.world, frame))
+        self.grid_msg = true_grid_msg(self.world, frame, fg=self._fg)
+
+    def on_pose(self, channel, msg):
+        self._odom = (msg.pos[0], msg.pos[1], yaw_of(msg.orientation))
+
+    def on_truth(self, channel, msg):
+        self._true = (msg.pos[0], msg.pos[1], yaw_of(msg.orientation))
+
+    def _localize(self) -> None:
+        if self._odom is None or self._true is None:
+            return
+        frame = Frame.relating(self._odom, self._true)
+        if math.hypot(frame.x - self.frame.x, frame.y - self.frame.y) > self.MOVE_M or \
+                abs(wrap_angle(frame.yaw - self.frame.yaw)) > self.MOVE_RAD:
+            self._place(frame)
+
     def publish_map(self):
+        self._localize()
         self.map_msg.utime = self.clock.now_us()
         self.publish(channels.SEMANTIC_MAP, self.map_msg)
 

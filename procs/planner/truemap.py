@@ -27,6 +27,16 @@ class Frame:
     def of(cls, start_pose) -> "Frame":
         return cls(float(start_pose[0]), float(start_pose[1]), float(start_pose[2]))
 
+    @classmethod
+    def relating(cls, local_pose, world_pose) -> "Frame":
+        """The frame in which local_pose (x, y, yaw) is world_pose: where the
+        odometry frame lies in the world, given one pose seen in both."""
+        yaw = float(world_pose[2] - local_pose[2])
+        c, s = np.cos(yaw), np.sin(yaw)
+        x = world_pose[0] - (c * local_pose[0] - s * local_pose[1])
+        y = world_pose[1] - (s * local_pose[0] + c * local_pose[1])
+        return cls(float(x), float(y), yaw)
+
     def _rot(self):
         c, s = np.cos(self.yaw), np.sin(self.yaw)
         return np.array([[c, -s], [s, c]])
@@ -71,10 +81,16 @@ def floor_planning_grid(world, resolution: float = 0.1) -> tuple:
                         build_graph(blocked, unknown, resolution, 0.0)), fg
 
 
-def true_grid_msg(world, frame: Frame = Frame(), resolution: float = 0.1, utime: int = 0) -> grid_map_t:
+def wall_grid(world, resolution: float = 0.1):
+    """The floor raster true_grid_msg resamples: free where the plan is, walls thin."""
+    return floor_grid(world, resolution, clearance=0.5 * world.wall_thickness)
+
+
+def true_grid_msg(world, frame: Frame = Frame(), resolution: float = 0.1, utime: int = 0, fg=None) -> grid_map_t:
     """OCCUPANCY_GRID of the whole true plan in local: walls and outside
-    occupied, no frontiers (each local cell takes the world cell at its centre)."""
-    fg = floor_grid(world, resolution, clearance=0.5 * world.wall_thickness)
+    occupied, no frontiers (each local cell takes the world cell at its centre).
+    fg: wall_grid(world, resolution), when the caller keeps it."""
+    fg = fg if fg is not None else wall_grid(world, resolution)
     lo, hi = world.bounds()
     corners = frame.to_local(np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]]))
     # cell centres on multiples of the resolution, as the world raster's (exact when local = world)
