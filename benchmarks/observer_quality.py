@@ -15,10 +15,9 @@ Figures, per world and overall:
                     right answer (target >= 98%). The right answer is the type
                     of the region the true pose is in once that region's type
                     can be known: once one of its tags has been in a camera's
-                    view, found with probability >= 0.5 by the simulator's
-                    geometric detection model (sim/tag_model.py: in the image,
-                    facing the camera, unoccluded, big enough), at this or an
-                    earlier frame set. Before that (the first seconds of a run,
+                    view (region_tags_in_view: in the field of view, facing
+                    the camera, unoccluded, at least 10 px wide) at this or
+                    an earlier frame set. Before that (the first seconds of a run,
                     a room entered with none of its tags in view yet) nothing
                     the chair senses names the type: the honest answer is
                     unknown (""), which the observer publishes and which is
@@ -66,7 +65,6 @@ from scipy import ndimage
 from sim.floorgrid import build_grid, shortest_path
 from sim.geometry import points_in_polygon
 from sim.scene import tag_quad_centre
-from sim.tag_model import sightings
 from sim.world import WORLDS_DIR, load_world
 
 DEFAULT_WORLDS = ("paper_office", "stata_lobby", "gen_01")
@@ -157,18 +155,63 @@ class TimedObserver(Observer):
         self.cpu_ms["regions"].append((time.process_time() - t0) * 1e3)
 
 
-def reveal_times(world, sim, utimes, truth) -> dict[str, int]:
-    """Region id -> the first of utimes at which one of its tags is in a
-    camera's view and found with probability >= 0.5 (sim/tag_model.py's model,
-    on the true pose): from then on its type can be known."""
-    owner = {t.id: t.owner for t in world.tags()}
+#: px: a tag whose black square spans fewer pixels is not counted as in view (the detector
+#: finds about half the tags of 9 px at 320x240, sim/tag_model.json)
+MIN_EDGE_PX = 10.0
+MAX_VIEW_ANGLE = np.radians(75.0)
+
+
+def region_tags_in_view(world, cameras: dict, pose) -> set[str]:
+    """The regions with a tag the chair's cameras see from the true pose
+    (x, y, yaw): within a camera's horizontal field of view, facing it within
+    75 deg, at least MIN_EDGE_PX wide in the image (foreshortened), with no
+    wall between (the world's wall centre lines; landmarks do not occlude)."""
     regions = {r.id for r in world.regions}
+    tags = [t for t in world.tags() if t.owner in regions]
+    if not tags:
+        return set()
+    at = np.array([t.at for t in tags])
+    normal = np.array([[np.cos(t.yaw), np.sin(t.yaw)] for t in tags])
+    size = np.array([t.size for t in tags])
+    walls = world.wall_segments()
+    x, y, yaw = pose
+    c, s = np.cos(yaw), np.sin(yaw)
+    seen = set()
+    for cam in cameras.values():
+        origin = np.array([x + c * cam["x"] - s * cam["y"], y + s * cam["x"] + c * cam["y"]])
+        half_fov = np.radians(cam["hfov"]) / 2
+        f = cam["width"] / 2 / np.tan(half_fov)
+        d = at - origin
+        dist = np.hypot(*d.T)
+        bearing = (np.arctan2(d[:, 1], d[:, 0]) - yaw - np.radians(cam["yaw"]) + np.pi) % (2 * np.pi) - np.pi
+        cos_view = -np.einsum("ij,ij->i", d, normal) / np.maximum(dist, 1e-9)
+        ok = (np.abs(bearing) < half_fov) & (cos_view > np.cos(MAX_VIEW_ANGLE)) & \
+             (f * size * cos_view / np.maximum(dist, 1e-9) >= MIN_EDGE_PX)
+        for k in np.flatnonzero(ok):
+            if tags[k].owner not in seen and not _crosses_any(origin, at[k], walls):
+                seen.add(tags[k].owner)
+    return seen
+
+
+def _crosses_any(p, q, segments) -> bool:
+    """Whether segment p-q properly crosses any of segments (M, 2, 2)."""
+    def orient(a, b, pts):
+        return (b[0] - a[0]) * (pts[..., 1] - a[1]) - (b[1] - a[1]) * (pts[..., 0] - a[0])
+    a, b = segments[:, 0], segments[:, 1]
+    o1, o2 = orient(p, q, a), orient(p, q, b)
+    o3 = (b[:, 0] - a[:, 0]) * (p[1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (p[0] - a[:, 0])
+    o4 = (b[:, 0] - a[:, 0]) * (q[1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (q[0] - a[:, 0])
+    return bool(np.any((o1 * o2 < 0) & (o3 * o4 < 0)))
+
+
+def reveal_times(world, utimes, truth) -> dict[str, int]:
+    """Region id -> the first of utimes at which one of its tags is in view
+    (region_tags_in_view on the true pose): from then on its type can be known."""
+    cameras = load_chair_spec()["cameras"]
     out = {}
     for u in utimes:
-        for s in sightings(sim.world_tags, sim.cameras, true_pose_at(truth, u), sim.occluder, sim.tag_params):
-            rid = owner.get(s.tag.id)
-            if s.p_detect >= 0.5 and rid in regions and rid not in out:
-                out[rid] = u
+        for rid in region_tags_in_view(world, cameras, true_pose_at(truth, u)):
+            out.setdefault(rid, u)
     return out
 
 
@@ -255,7 +298,7 @@ def run_world(world, n_regions, max_sim_s: float, fidelity: str = "full"):
     legs, visited = plan_route(world, n_regions)
     wall0 = time.perf_counter()
     with Composition() as comp:
-        sim = add_simulated_chair(comp, world, fidelity=fidelity)
+        add_simulated_chair(comp, world, fidelity=fidelity)
         obs = comp.add(TimedObserver, mode="images" if fidelity == "full" else "detections")
         driver = comp.add(RouteDriver, world, legs, spec)
         with tqdm(total=len(legs), desc=world.name, unit="leg") as bar:
@@ -265,7 +308,7 @@ def run_world(world, n_regions, max_sim_s: float, fidelity: str = "full"):
         counts = dict(obs.counts)
         sim_s = comp.clock.now()
         reached = driver.leg
-        revealed = reveal_times(world, sim, [o.utime for o in driver.observations], driver.truth)
+        revealed = reveal_times(world, [o.utime for o in driver.observations], driver.truth)
     return {"visited": visited, "legs": len(legs), "legs_reached": reached, "sim_s": sim_s,
             "wall_s": time.perf_counter() - wall0, "observer_counts": counts,
             "revealed": revealed, "cpu_ms": dict(obs.cpu_ms),

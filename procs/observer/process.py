@@ -38,7 +38,7 @@ class Observer(Process):
     def __init__(self, bus, clock, mode: str = "images", registry: TagRegistry | None = None,
                  detector: DetectorConfig = DetectorConfig(), region: RegionParams = RegionParams(),
                  cameras=channels.CAMERAS, group_tolerance_s: float = 0.05, max_lag_s: float = 0.5,
-                 lidar_max_range: float = 29.9, lidar_period_s: float = 0.09, name: str | None = None):
+                 lidar_max_range: float = 29.9, lidar_period_s: float = 0.24, name: str | None = None):
         super().__init__(bus, clock, name=name)
         if mode not in MODES:
             raise ValueError(f"observer mode must be one of {MODES}, not {mode!r}")
@@ -97,7 +97,8 @@ class Observer(Process):
         self.poses.add(msg.utime, msg.pos, msg.orientation, msg.vel)
 
     def on_lidar(self, chan, msg) -> None:
-        # frame sets come at 10 Hz: walls from a 40 Hz scanner's every scan would be wasted work
+        # barriers are fixed in the world and kept for a second: four scans a second per
+        # LIDAR keep them current (a 40 Hz scanner's every scan would be wasted work)
         if msg.utime - self.last_scan_us.get(chan, -10 ** 18) < self.lidar_period_us:
             return
         pose = self.poses.at(msg.utime)

@@ -68,9 +68,8 @@ import numpy as np
 class RegionParams:
     half_gap: float = 1.6        # m: doorways and passages up to 3.2 m wide separate regions
     min_gap: float = 0.6         # m: jambs closer than this are one wall's end, not a doorway
-    jamb_beyond: tuple = (0.15, 0.8)  # m: a doorway's wall goes on past each jamb beyond the first,
-    jamb_offset: float = 0.08    # m: its segment passes this close to the jamb,
-    jamb_in_line: float = 0.25   # and turns from the line through the jambs by at most asin(0.25) = 14 deg
+    jamb_beyond: float = 0.15    # m: a doorway's wall goes on at least this far past each jamb,
+    jamb_in_line: float = 0.25   #    turning from the line through the jambs by at most asin(0.25) = 14 deg
     link_min: float = 0.1        # m: neighbouring returns closer than
     link_beams: float = 15.0     #    link_min + link_beams * range * radstep are one surface
     simplify_tol: float = 0.05   # m: wall segments stay this close to their returns
@@ -118,25 +117,35 @@ class WallFeatures:
         return np.concatenate([self.walls, self.doorways])
 
 
-def simplify(pts: np.ndarray, tol: float) -> np.ndarray:
-    """Ramer-Douglas-Peucker: indexes of the vertices of a polyline that stays
-    within tol of every point of pts (N, 2), first and last always kept."""
-    keep = [0, len(pts) - 1]
-    stack = [(0, len(pts) - 1)]
-    while stack:
-        i, j = stack.pop()
-        if j - i < 2:
-            continue
-        a, b = pts[i], pts[j]
-        ab = b - a
-        n = np.hypot(*ab)
-        rel = pts[i + 1:j] - a
-        dist = np.abs(ab[0] * rel[:, 1] - ab[1] * rel[:, 0]) / n if n > 1e-9 else np.hypot(*rel.T)
-        k = int(np.argmax(dist))
-        if dist[k] > tol:
-            keep.append(i + 1 + k)
-            stack += [(i, i + 1 + k), (i + 1 + k, j)]
-    return np.array(sorted(keep))
+def simplify(pts: np.ndarray, tol: float, first=(0,), last=None) -> np.ndarray:
+    """Ramer-Douglas-Peucker on the polylines pts[first[k]] .. pts[last[k]]
+    (inclusive; default the whole of pts): sorted indexes of the vertices of
+    polylines that stay within tol of every point, each run's ends always
+    kept. All runs are split together, one level of the recursion per pass,
+    so the cost is a few numpy calls per level rather than per vertex."""
+    lo = np.asarray(first, int)
+    hi = np.asarray([len(pts) - 1] if last is None else last, int)
+    kept = [lo, hi]
+    x, y = pts[:, 0], pts[:, 1]
+    while True:
+        inner = hi - lo > 1
+        lo, hi = lo[inner], hi[inner]
+        if not len(lo):
+            break
+        n = hi - lo - 1
+        offsets = np.cumsum(n) - n
+        seg = np.repeat(np.arange(len(n)), n)
+        k = np.arange(n.sum()) + np.repeat(lo + 1 - offsets, n)        # interior points, interval by interval
+        ax, ay = x[lo][seg], y[lo][seg]
+        dx, dy = x[hi][seg] - ax, y[hi][seg] - ay
+        # distance to the chord (to the end point where the chord has no length)
+        dist = np.abs(dx * (y[k] - ay) - dy * (x[k] - ax)) / np.maximum(np.hypot(dx, dy), 1e-9)
+        worst = np.lexsort((-dist, seg))[offsets]                        # each interval's farthest point
+        split = dist[worst] > tol
+        mid = k[worst[split]]
+        kept.append(mid)
+        lo, hi = np.concatenate([lo[split], mid]), np.concatenate([mid, hi[split]])
+    return np.unique(np.concatenate(kept))
 
 
 def wall_features(points: np.ndarray, valid: np.ndarray, origin, radstep: float,
@@ -147,7 +156,7 @@ def wall_features(points: np.ndarray, valid: np.ndarray, origin, radstep: float,
     seen at a grazing angle does."""
     idx = np.flatnonzero(valid)
     pts = points[idx]
-    if len(pts) == 0:
+    if len(pts) < 2:
         return WallFeatures.empty()
     origin = np.asarray(origin, float)
     rng = np.hypot(*(pts - origin).T)
@@ -161,27 +170,32 @@ def wall_features(points: np.ndarray, valid: np.ndarray, origin, radstep: float,
     edge[broken[nearer_first]] = True       # the nearer return of each break
     edge[broken[~nearer_first] + 1] = True  # (the ends of the field of view are not edges)
 
-    segments, corners = [], []
+    # the vertices of every run of linked returns, each with its neighbours along
+    # the wall (itself at the run's ends)
     starts = np.r_[0, broken + 1]
-    ends = np.r_[broken + 1, len(pts)]
-    for s, e in zip(starts, ends):
-        if e - s < 2:
-            continue
-        run = pts[s:e]
-        v = run[simplify(run, params.simplify_tol)]
-        segments.append(np.stack([v[:-1], v[1:]], axis=1))
-        if len(v) > 2:
-            corners.append(v[1:-1][_convex_toward(v, origin, params.corner_cos)])
-    walls = np.concatenate(segments) if segments else np.zeros((0, 2, 2))
-    jambs = np.concatenate([pts[edge]] + corners) if corners else pts[edge]
-    return WallFeatures(walls, doorways(jambs, walls, params), jambs)
+    ends = np.r_[broken, len(pts) - 1]
+    long = ends > starts
+    if not long.any():
+        return WallFeatures.empty()
+    starts, ends = starts[long], ends[long]
+    v = simplify(pts, params.simplify_tol, starts, ends)
+    first, last = np.isin(v, starts), np.isin(v, ends)
+    prev, nxt = np.roll(v, 1), np.roll(v, -1)
+    prev[first], nxt[last] = v[first], v[last]
+    V, A, B = pts[v], pts[prev], pts[nxt]
+    inner = ~first & ~last
+    walls = np.stack([V[~last], B[~last]], axis=1)
+    jamb = (first | last) & edge[v]
+    jamb[inner] = _convex_toward(A[inner], V[inner], B[inner], origin, params.corner_cos)
+    legs = np.stack([A[jamb] - V[jamb], B[jamb] - V[jamb]], axis=1)   # (K, 2, 2) along the wall(s) from it
+    return WallFeatures(walls, doorways(V[jamb], legs, params), V[jamb])
 
 
-def _convex_toward(v: np.ndarray, origin: np.ndarray, corner_cos: float) -> np.ndarray:
-    """Which inner vertices of a simplified wall v (n, 2) are corners pointing
-    at the sensor: a sharp turn, with the vertex on the sensor's side of the
-    chord between its neighbours."""
-    a, m, b = v[:-2], v[1:-1], v[2:]
+def _convex_toward(a: np.ndarray, m: np.ndarray, b: np.ndarray, origin: np.ndarray,
+                   corner_cos: float) -> np.ndarray:
+    """Which vertices m (n, 2) of a simplified wall, between their neighbours a
+    and b, are corners pointing at the sensor: a sharp turn, with the vertex on
+    the sensor's side of the chord a-b."""
     d1, d2 = m - a, b - m
     cos = np.einsum("ij,ij->i", d1, d2) / (np.hypot(*d1.T) * np.hypot(*d2.T))
     chord = b - a
@@ -193,11 +207,13 @@ def _convex_toward(v: np.ndarray, origin: np.ndarray, corner_cos: float) -> np.n
     return (cos < corner_cos) & (side(m) * side(origin[None, :]) > 0)
 
 
-def doorways(jambs: np.ndarray, walls: np.ndarray, params: RegionParams) -> np.ndarray:
+def doorways(jambs: np.ndarray, legs: np.ndarray, params: RegionParams) -> np.ndarray:
     """(D, 2, 2) jamb pairs min_gap .. 2 * half_gap apart beyond each of which
-    the wall goes on in line: some wall segment (walls (M, 2, 2)) through the
-    jamb, along the line through the two jambs, reaching jamb_beyond[0] past it."""
-    if len(jambs) < 2 or len(walls) == 0:
+    the wall goes on in line: one of the jamb's legs (legs (K, 2, 2): the wall
+    segments from it, zero where it ends the wall) points away from the other
+    jamb within asin(jamb_in_line) of the line through them, and is at least
+    jamb_beyond long."""
+    if len(jambs) < 2:
         return np.zeros((0, 2, 2))
     i, j = np.triu_indices(len(jambs), 1)
     gap = np.hypot(*(jambs[i] - jambs[j]).T)
@@ -206,20 +222,14 @@ def doorways(jambs: np.ndarray, walls: np.ndarray, params: RegionParams) -> np.n
     if len(i) == 0:
         return np.zeros((0, 2, 2))
     g = (jambs[i] - jambs[j]) / gap[:, None]          # from jamb j to jamb i
-    d = walls[:, 1] - walls[:, 0]
-    length = np.hypot(*d.T)
-    dirs = d / np.maximum(length, 1e-9)[:, None]
+    length = np.hypot(legs[..., 0], legs[..., 1])     # (K, 2)
+    cos_in_line = np.sqrt(1.0 - params.jamb_in_line ** 2)
 
-    def goes_on(at, direction):
-        in_line = np.abs(direction[:, None, 0] * dirs[None, :, 1] - direction[:, None, 1] * dirs[None, :, 0])
-        rel = walls[None, :, :, :] - at[:, None, None, :]                # (P, M, 2 ends, 2)
-        along = np.einsum("pmek,pk->pme", rel, direction)
-        off = np.abs(dirs[None, :, 0] * rel[..., 0, 1] - dirs[None, :, 1] * rel[..., 0, 0])  # jamb to the wall's line
-        lo, hi = params.jamb_beyond
-        return np.any((in_line < params.jamb_in_line) & (off < params.jamb_offset) &
-                      (along.max(axis=2) > lo) & (along.min(axis=2) < hi), axis=1)
+    def goes_on(k, direction):
+        along = np.einsum("pek,pk->pe", legs[k], direction)
+        return np.any((length[k] >= params.jamb_beyond) & (along > cos_in_line * length[k]), axis=1)
 
-    both = goes_on(jambs[i], g) & goes_on(jambs[j], -g)
+    both = goes_on(i, g) & goes_on(j, -g)
     return np.stack([jambs[i][both], jambs[j][both]], axis=1)
 
 
