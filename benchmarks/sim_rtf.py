@@ -1,19 +1,35 @@
-"""Simulated seconds per wall second (and per CPU second of this process)
-at each fidelity level, composed, in stata_lobby: the chair drives from the
-lobby to the far end of the east hallway, back, up the north hallway and
-back, under a proportional heading controller on the true pose, so the
-views change (a route without doorways, so that this naive controller
-never scrapes a door jamb).
+"""Real-time factors of the simulator at each fidelity level, composed, in
+stata_lobby: the chair drives from the lobby to the far end of the east
+hallway, back, up the north hallway and back, under a proportional heading
+controller on the true pose, so the views change (a route without
+doorways, so that this naive controller never scrapes a door jamb).
 
-    .venv/bin/python benchmarks/sim_rtf.py [--world stata_lobby] [--seconds 30]
-        [--fidelity full fast kinematic] [--renderer raycast|pybullet]
+    .venv/bin/python benchmarks/sim_rtf.py [--world stata_lobby] [--seconds 30] [--repeat 3]
+        [--fidelity full fast kinematic] [--renderer raycast|pybullet] [--lidar-rate HZ --lidar-step DEG]
 
+Printed per level (the median of --repeat runs, each from a fresh composition):
+  sim s / CPU s, simulator   simulated seconds per CPU second of the simulator
+                             process with all its sensors: the CPU time of
+                             the whole composition's event loop minus what
+                             the CAN motor driver's own timers and handlers
+                             took (at full and fast the driver is another
+                             process on the chair and in `chair sim`). The
+                             loop's own overhead and the simulator's
+                             decoding of POSE stay in, so this is an upper
+                             bound of what `python -m sim` would use.
+                             This is the issue's measure.
+  sim s / CPU s, composition the same for the whole composition (simulator
+                             and CAN driver)
+  sim s / wall s             of the whole composition; depends on what else
+                             the machine runs
 Targets (issue 4, this 2-core machine): full >= 3x, fast >= 30x, kinematic >= 200x.
-Wall-clock numbers depend on what else the machine runs; CPU-time numbers
-less so. Both are printed.
+The benchmark's own driver (the heading controller publishing DRIVE_CMD at
+20 Hz) runs outside the composition's loop and is in none of the figures
+but wall time.
 """
 import argparse
 import os
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -23,8 +39,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from procs import channels  # noqa: E402
 from procs.runtime import Composition  # noqa: E402
+from procs.runtime.bus import Bus  # noqa: E402
 from sim.compose import add_simulated_chair, follow_waypoints  # noqa: E402
 from sim.floorgrid import shortest_path  # noqa: E402
 from sim.world import load_world  # noqa: E402
@@ -50,25 +66,74 @@ def route(world):
     return [centre[0], centre[1], 0.0], goals * 4
 
 
+class CallbackTimer:
+    """CPU time (thread time) spent in the timers and subscription handlers
+    of the processes whose bus has a given name. Handlers are wrapped as they
+    are subscribed (patch() before the processes are built); their message
+    decoding is not counted."""
+
+    def __init__(self):
+        self.cpu = {}
+        self._subscribe = Bus.subscribe
+
+    def _timed(self, name, fn):
+        def timed(*args):
+            t0 = time.thread_time()
+            try:
+                return fn(*args)
+            finally:
+                self.cpu[name] = self.cpu.get(name, 0.0) + time.thread_time() - t0
+        return timed
+
+    def patch(self):
+        timer = self
+
+        def subscribe(bus, channel, handler, msg_type=None):
+            return timer._subscribe(bus, channel, timer._timed(bus.name, handler), msg_type)
+        Bus.subscribe = subscribe
+
+    def unpatch(self):
+        Bus.subscribe = self._subscribe
+
+    def wrap_timers(self, proc):
+        for t in proc._timers:
+            t.fn = self._timed(proc.bus.name, t.fn)
+
+
 def run(world, fidelity, seconds, renderer, **sim_kwargs):
+    """One drive: (wall s, CPU s of the loop, CPU s of the loop less the CAN driver, counts)."""
     start, goals = route(world)
-    with Composition() as comp:
-        sim = add_simulated_chair(comp, world, fidelity=fidelity, renderer=renderer, start_pose=start, **sim_kwargs)
-        probe = comp.bus("bench")
-        counts = {}
-        for ch in (channels.LIDAR_FRONT, channels.CAMERA_CENTER, channels.TAG_DETECTIONS, channels.POSE):
-            probe.subscribe(ch, lambda c, m: counts.__setitem__(c, counts.get(c, 0) + 1))
-        w0, c0 = time.perf_counter(), time.process_time()
-        follow_waypoints(comp, sim, probe, goals, seconds)
-        wall, cpu = time.perf_counter() - w0, time.process_time() - c0
-        return wall, cpu, counts, sim.counts
+    timer = CallbackTimer()
+    timer.patch()
+    try:
+        with Composition() as comp:
+            sim = add_simulated_chair(comp, world, fidelity=fidelity, renderer=renderer, start_pose=start,
+                                      **sim_kwargs)
+            for proc in comp.processes:
+                timer.wrap_timers(proc)
+            others = [p.bus.name for p in comp.processes if p is not sim]
+            loop_cpu = [0.0]
+
+            def advance(period_s):
+                c0 = time.thread_time()
+                comp.run_for(period_s)
+                loop_cpu[0] += time.thread_time() - c0
+            w0 = time.perf_counter()
+            follow_waypoints(comp, sim, comp.bus("bench"), goals, seconds, advance=advance)
+            wall = time.perf_counter() - w0
+            sent = {p.bus.name: p.bus.stats.msgs_out for p in comp.processes}
+            counts = dict(sim.counts)
+    finally:
+        timer.unpatch()
+    return wall, loop_cpu[0], loop_cpu[0] - sum(timer.cpu.get(n, 0.0) for n in others), counts, sent
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--world", default="stata_lobby")
-    ap.add_argument("--seconds", type=float, default=30.0, help="simulated seconds per level")
-    ap.add_argument("--fidelity", nargs="+", default=["full", "fast", "kinematic"])
+    ap.add_argument("--seconds", type=float, default=30.0, help="simulated seconds per run")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per level; the median is printed")
+    ap.add_argument("--fidelity", nargs="+", default=["full", "fast", "kinematic"], choices=list(TARGETS))
     ap.add_argument("--renderer", choices=["raycast", "pybullet"], default="raycast")
     ap.add_argument("--lidar-rate", type=float, help="Hz (default: the simulator's for each level)")
     ap.add_argument("--lidar-step", type=float, help="deg (default: the simulator's for each level)")
@@ -79,14 +144,18 @@ def main(argv=None) -> int:
     print(f"{len(os.sched_getaffinity(0))} CPUs; load average {' '.join(f'{v:.1f}' for v in os.getloadavg())} "
           f"(1, 5, 15 min); 'load' below is the 1-minute average after each level")
     print(f"world {world.name}: {len(world.regions)} regions, {len(world.wall_segments())} wall segments, "
-          f"{len(world.tags())} tags; {args.seconds:g} s simulated per level, renderer {args.renderer}, "
-          f"LIDAR {args.lidar_rate or 'default'} Hz / {args.lidar_step or 'default'} deg")
-    print(f"{'fidelity':<10} {'sim s / wall s':>15} {'sim s / CPU s':>15} {'target':>7}  {'load':>5}  published")
+          f"{len(world.tags())} tags; {args.seconds:g} s simulated per run, median of {args.repeat}, "
+          f"renderer {args.renderer}, LIDAR {args.lidar_rate or 'default'} Hz / {args.lidar_step or 'default'} deg")
+    print(f"{'fidelity':<10} {'sim s / CPU s':>14} {'(composition)':>14} {'sim s / wall s':>15} {'target':>7} "
+          f"{'load':>5}  simulator's output")
     for fid in args.fidelity:
-        wall, cpu, counts, sc = run(world, fid, args.seconds, args.renderer, **lidar)
-        pub = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
-        print(f"{fid:<10} {args.seconds / wall:>15.1f} {args.seconds / cpu:>15.1f} {TARGETS[fid]:>6.0f}x  "
-              f"{os.getloadavg()[0]:>5.1f}  {pub}; collisions {sc['collisions']}")
+        runs = [run(world, fid, args.seconds, args.renderer, **lidar) for _ in range(args.repeat)]
+        wall, cpu, sim_cpu = (statistics.median(r[k] for r in runs) for k in range(3))
+        c = runs[-1][3]
+        out = f"{c['scans']} scans, {c['frames']} frames, {c['tag_sets']} tag sets, {c['physics_steps']} physics " \
+              f"steps, {runs[-1][4]['sim']} messages; collisions {c['collisions']}"
+        print(f"{fid:<10} {args.seconds / sim_cpu:>14.1f} {args.seconds / cpu:>14.1f} {args.seconds / wall:>15.1f} "
+              f"{TARGETS[fid]:>6.0f}x {os.getloadavg()[0]:>5.1f}  {out}")
     return 0
 
 

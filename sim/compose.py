@@ -47,12 +47,15 @@ def steer(pose, goal, speed: float = 1.0) -> tuple[float, float]:
 
 
 def follow_waypoints(comp, sim: Simulator, probe, waypoints, seconds: float, speed: float = 1.0,
-                     reached_m: float = 0.5, period_s: float = 0.05) -> None:
+                     reached_m: float = 0.5, period_s: float = 0.05, advance=None) -> None:
     """Drive the simulated chair through waypoints for `seconds` by
     publishing DRIVE_CMD on probe (a bus of comp) every period_s, steering
-    on the TRUE pose: a test and benchmark driver, never a stack process."""
+    on the TRUE pose: a test and benchmark driver, never a stack process.
+    advance(seconds) runs the composition between commands (default
+    comp.run_for; a benchmark passes a timed one)."""
     from chairlcm import drive_cmd_t
     from procs import channels
+    advance = advance or comp.run_for
     goals = [tuple(w) for w in waypoints]
     for _ in range(int(round(seconds / period_s))):
         pose = sim.true_pose()
@@ -62,4 +65,4 @@ def follow_waypoints(comp, sim: Simulator, probe, waypoints, seconds: float, spe
         m = drive_cmd_t()
         m.utime, m.v, m.omega, m.source = comp.clock.now_us(), v, omega, "follow_waypoints"
         probe.publish(channels.DRIVE_CMD, m)
-        comp.run_for(period_s)
+        advance(period_s)

@@ -4,36 +4,56 @@
    so a ray's first hit is always on an edge that faces its origin: edges
    seen from behind and edges farther than max_range are skipped, and each
    remaining edge is intersected only with the beams inside its angular
-   span from the origin (found by binary search in the ascending beam
-   angles). A beam inside the span crosses the edge's line within the edge,
-   so only the range along the beam is left to compute:
+   span from the origin, found by binary search in the ascending beams.
+   Angles are compared as pseudo-angles (pseudo_angle below: exactly
+   monotonic in the angle, no trigonometry), each edge's ends turned into
+   the first beam's frame, where the beams' pseudo-angles are fixed for a
+   fan. A beam inside the span crosses the edge's line within the edge, so
+   only the range along the beam is left to compute:
        r = cross(e, a - o) / cross(e, d),  e = b - a, d the beam's direction.
    Plain IEEE arithmetic (no fast-math): the same inputs give the same
    ranges on every run. */
 #include <math.h>
 #include <stdint.h>
 
-static const double TWO_PI = 6.283185307179586476925286766559;
 static const double EPS = 1e-9;   /* beams exactly on a span's ends count as inside it */
 
-/* first index i in rel[0..n) with rel[i] >= x (n if none) */
-static int64_t lower_bound(const double *rel, int64_t n, double x)
+/* A value in [0, 4) increasing with the angle of (x, y) in [0, 2 pi):
+   0 along +x, 1 along +y, 2 along -x, 3 along -y. */
+static double pseudo_angle(double x, double y)
+{
+    const double p = y / (fabs(x) + fabs(y));
+    if (x >= 0.0)
+        return y >= 0.0 ? p : 4.0 + p;
+    return 2.0 - p;
+}
+
+/* out[i] = pseudo_angle(c[i], s[i]): the beams' pseudo-angles in the first beam's frame. */
+void pseudo_angles(const double *c, const double *s, int64_t n, double *out)
+{
+    for (int64_t i = 0; i < n; i++)
+        out[i] = pseudo_angle(c[i], s[i]);
+}
+
+/* first index i in key[0..n) with key[i] >= x (n if none) */
+static int64_t lower_bound(const double *key, int64_t n, double x)
 {
     int64_t lo = 0, hi = n;
     while (lo < hi) {
         int64_t mid = lo + (hi - lo) / 2;
-        if (rel[mid] < x) lo = mid + 1; else hi = mid;
+        if (key[mid] < x) lo = mid + 1; else hi = mid;
     }
     return lo;
 }
 
-/* Ranges of n beams from (ox, oy): beam i points at angle0 + rel[i], with
-   rel ascending from 0 and spanning less than a full turn, and (cu[i], su[i])
-   = (cos rel[i], sin rel[i]). out[i]: range of the first hit within
-   max_range, INFINITY if none; hit[i]: index of the segment hit, -1 if none
-   (the lowest index where two segments tie, as at a corner). */
+/* Ranges of n beams from (ox, oy): beam i points at angle0 + rel_i, with
+   the rel_i ascending from 0 and spanning less than a full turn, (cu[i],
+   su[i]) = (cos rel_i, sin rel_i) and key[i] = pseudo_angle(cu[i], su[i]).
+   out[i]: range of the first hit within max_range, INFINITY if none;
+   hit[i]: index of the segment hit, -1 if none (the lowest index where two
+   segments tie, as at a corner). */
 void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle0,
-                const double *rel, const double *cu, const double *su, int64_t n,
+                const double *key, const double *cu, const double *su, int64_t n,
                 double max_range, double *out, int32_t *hit)
 {
     const double c0 = cos(angle0), s0 = sin(angle0);
@@ -43,29 +63,25 @@ void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle
         hit[i] = -1;
     }
     for (int64_t k = 0; k < m; k++) {
-        const double ax = seg[4 * k], ay = seg[4 * k + 1], bx = seg[4 * k + 2], by = seg[4 * k + 3];
+        const double ax = seg[4 * k] - ox, ay = seg[4 * k + 1] - oy;     /* ends relative to o */
+        const double bx = seg[4 * k + 2] - ox, by = seg[4 * k + 3] - oy;
         const double ex = bx - ax, ey = by - ay;
-        const double f = ex * (ay - oy) - ey * (ax - ox);   /* cross(e, a - o) > 0: the edge faces o */
+        const double f = ex * ay - ey * ax;                  /* cross(e, a - o) > 0: the edge faces o */
         if (!(f > 0.0))
             continue;
-        const double px = ox - ax, py = oy - ay, ee = ex * ex + ey * ey;
-        double t = (px * ex + py * ey) / ee;
+        double t = -(ax * ex + ay * ey) / (ex * ex + ey * ey);
         t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
-        const double qx = px - t * ex, qy = py - t * ey;
+        const double qx = ax + t * ex, qy = ay + t * ey;
         if (qx * qx + qy * qy > r2)                          /* no point of the edge within range */
             continue;
-        const double tha = atan2(ay - oy, ax - ox), thb = atan2(by - oy, bx - ox);
-        double span = fmod(thb - tha + M_PI, TWO_PI);
-        if (span < 0.0) span += TWO_PI;
-        span -= M_PI;                                        /* signed, |span| < pi */
-        double start = fmod((span >= 0.0 ? tha : thb) - angle0, TWO_PI);
-        if (start < 0.0) start += TWO_PI;
-        const double end = start + fabs(span);
-        /* the span in beam angles, and its part past the full turn (the first beams) */
+        /* a facing edge runs clockwise as seen from o: its span goes counter-clockwise from b to a */
+        const double start = pseudo_angle(c0 * bx + s0 * by, c0 * by - s0 * bx);
+        const double end = pseudo_angle(c0 * ax + s0 * ay, c0 * ay - s0 * ax);
+        /* the span in beam keys; past the full turn it goes on from the first beam */
         const double lo[2] = {start - EPS, -INFINITY};
-        const double hi[2] = {end + EPS, end - TWO_PI + EPS};
-        for (int part = 0; part < (end > TWO_PI ? 2 : 1); part++) {
-            for (int64_t j = lower_bound(rel, n, lo[part]); j < n && rel[j] <= hi[part]; j++) {
+        const double hi[2] = {end >= start ? end + EPS : INFINITY, end + EPS};
+        for (int part = 0; part < (end >= start ? 1 : 2); part++) {
+            for (int64_t j = lower_bound(key, n, lo[part]); j < n && key[j] <= hi[part]; j++) {
                 const double dx = c0 * cu[j] - s0 * su[j], dy = s0 * cu[j] + c0 * su[j];
                 const double r = f / (ex * dy - ey * dx);
                 if (r > 0.0 && r <= max_range && r < out[j]) {

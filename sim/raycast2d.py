@@ -34,6 +34,8 @@ def _native():
     lib = load_library(SOURCE)
     lib.cast_beams.restype = None
     lib.cast_beams.argtypes = [_P, _I64, _F64, _F64, _F64, _P, _P, _P, _I64, _F64, _P, _P]
+    lib.pseudo_angles.restype = None
+    lib.pseudo_angles.argtypes = [_P, _P, _I64, _P]
     lib.sight_blocked.restype = None
     lib.sight_blocked.argtypes = [_P, _I64, _P, _P, _I64, _F64, _P]
     return lib
@@ -58,6 +60,18 @@ def solid_outlines(world, z: float) -> np.ndarray:
     return np.concatenate(segs) if segs else np.zeros((0, 2, 2))
 
 
+class _Beams:
+    """Beam directions relative to the first beam (rel ascending from 0, less
+    than a full turn): their cos, sin and pseudo-angles, as raycast2d.c takes them."""
+
+    def __init__(self, rel: np.ndarray, lib):
+        self.n = len(rel)
+        self.cos, self.sin = np.cos(rel), np.sin(rel)
+        self.key = np.empty(self.n)
+        lib.pseudo_angles(self.cos.ctypes.data, self.sin.ctypes.data, self.n, self.key.ctypes.data)
+        self.pointers = (self.key.ctypes.data, self.cos.ctypes.data, self.sin.ctypes.data)
+
+
 class SegmentCaster:
     """Ranges along a fan of rays against fixed segments, and sight-line tests."""
 
@@ -65,7 +79,7 @@ class SegmentCaster:
         segments = np.asarray(segments, float).reshape(-1, 2, 2)
         self._seg = np.ascontiguousarray(segments.reshape(-1, 4))      # rows ax, ay, bx, by
         self.pointer = self._seg_ptr = self._seg.ctypes.data          # for other C loops (tag_model.c)
-        self._fans = {}                                   # (radstep, n) -> rel angles, their cos, sin
+        self._fans = {}                     # (radstep, n) -> the fan's beams (_Beams)
         self._lib = _native()
 
     def __len__(self) -> int:
@@ -79,25 +93,21 @@ class SegmentCaster:
         key = (float(radstep), int(n))
         fan = self._fans.get(key)
         if fan is None:
-            rel = radstep * np.arange(n)
-            fan = self._fans[key] = (rel, np.cos(rel), np.sin(rel))
-        return self._cast(origin, rad0, *fan, max_range, return_index)
+            fan = self._fans[key] = _Beams(radstep * np.arange(n), self._lib)
+        return self._cast(origin, rad0, fan, max_range, return_index)
 
     def cast_angles(self, origin, angles: np.ndarray, max_range: float, return_index: bool = False):
         """cast() for any ascending beam angles spanning less than a full turn."""
         angles = np.asarray(angles, float)
         if len(angles) == 0:
             return (np.full(0, np.inf), np.full(0, -1)) if return_index else np.full(0, np.inf)
-        rel = np.ascontiguousarray(angles - angles[0])
-        return self._cast(origin, angles[0], rel, np.cos(rel), np.sin(rel), max_range, return_index)
+        return self._cast(origin, angles[0], _Beams(angles - angles[0], self._lib), max_range, return_index)
 
-    def _cast(self, origin, angle0, rel, cos_rel, sin_rel, max_range, return_index):
-        n = len(rel)
-        out = np.empty(n)
-        hit = np.empty(n, np.int32)
+    def _cast(self, origin, angle0, beams, max_range, return_index):
+        out = np.empty(beams.n)
+        hit = np.empty(beams.n, np.int32)
         self._lib.cast_beams(self._seg_ptr, len(self._seg), float(origin[0]), float(origin[1]), float(angle0),
-                             rel.ctypes.data, cos_rel.ctypes.data, sin_rel.ctypes.data, n, float(max_range),
-                             out.ctypes.data, hit.ctypes.data)
+                             *beams.pointers, beams.n, float(max_range), out.ctypes.data, hit.ctypes.data)
         return (out, hit.astype(np.intp)) if return_index else out
 
     def blocked(self, p: np.ndarray, q: np.ndarray, margin: float = 1e-3) -> np.ndarray:
