@@ -4,7 +4,7 @@ import pytest
 
 from procs.observer.detector import TagDetector, detection_msg
 from procs.observer.images import to_gray
-from procs.observer.tag_pose import estimate_tag_pose, project, tag_corners
+from procs.observer.tag_pose import estimate_tag_pose, face_normal_xy, project, tag_corners
 from procs.geometry import quat_from_yaw, yaw_of
 from procs.observer.transforms import PoseHistory, matrix_to_quat, quat_to_matrix
 
@@ -86,3 +86,13 @@ def test_rendered_tag_world_position(distance):
     normal = quat_to_matrix(det.orientation_world)[:, 2] * -1
     assert np.degrees(np.arccos(np.clip(normal[:2] @ [np.cos(facing), np.sin(facing)], -1, 1))) < 10
     assert abs(normal[2]) < 0.1
+    assert face_normal_xy(det.orientation_world) == pytest.approx(normal[:2] / np.hypot(*normal[:2]))
+
+
+def test_face_normal_of_wall_tags_and_of_a_flat_one():
+    for facing in (0.0, 1.2, np.pi, -2.5):
+        f = np.array([np.cos(facing), np.sin(facing), 0.0])
+        right = np.array([-np.sin(facing), np.cos(facing), 0.0])
+        R = np.column_stack([right, [0.0, 0.0, -1.0], -f])      # x right, y down, z into the wall
+        assert face_normal_xy(matrix_to_quat(R)) == pytest.approx(f[:2])
+    assert face_normal_xy(matrix_to_quat(np.diag([1.0, -1.0, -1.0]))) is None   # face up

@@ -16,7 +16,8 @@ from ..vocab import TagRegistry, default_registry
 from .detector import DetectorConfig, TagDetector, detection_msg
 from .images import BadImage, to_gray
 from .regions import RegionParams, RegionTracker, WallMemory, wall_features
-from .transforms import PoseHistory, RigidPose, quat_to_matrix, scan_in_world
+from .tag_pose import face_normal_xy
+from .transforms import PoseHistory, RigidPose, scan_in_world
 
 MODES = ("images", "detections")
 
@@ -203,14 +204,6 @@ class Observer(Process):
         msg.errors = list(msg.errors) + [" ".join(f"{k}={v}" for k, v in self.counts.items())]
         msg.nerrors = len(msg.errors)
         return msg
-
-
-def face_normal_xy(orientation_world) -> np.ndarray | None:
-    """The horizontal direction a tag's face looks, in the world frame (the tag
-    frame's z points into the wall), or None for a tag seen lying flat."""
-    n = -quat_to_matrix(orientation_world)[:2, 2]
-    length = float(np.hypot(*n))
-    return n / length if length > 0.5 else None
 
 
 def _sighting(t) -> region_sighting_t:

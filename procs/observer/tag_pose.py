@@ -18,6 +18,16 @@ import numpy as np
 CORNER_SIGNS = np.array([[-1.0, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0]])
 
 
+def face_normal_xy(orientation) -> np.ndarray | None:
+    """The horizontal direction a tag's face looks (its outward normal -z)
+    given its orientation quaternion (w, x, y, z, tag to world), as a unit xy
+    vector; None for a tag seen lying nearly flat."""
+    w, x, y, z = np.asarray(orientation, float) / np.linalg.norm(orientation)
+    n = -np.array([2 * (x * z + w * y), 2 * (y * z - w * x)])   # -(third column), x and y rows
+    length = float(np.hypot(*n))
+    return n / length if length > 0.5 else None
+
+
 def tag_corners(size: float) -> np.ndarray:
     """(4, 3) corner positions in the tag frame, detector order."""
     return np.hstack([CORNER_SIGNS * (size / 2), np.zeros((4, 1))])
