@@ -179,13 +179,19 @@ def sightings(tag_array: TagArray, rig: CameraRig, chair_pose, occluder,
             for i in np.flatnonzero(views[:, 0])]
 
 
-def _small_rotation(w: np.ndarray) -> np.ndarray:
-    th = np.linalg.norm(w)
+def _small_rotation(w) -> np.ndarray:
+    """Rotation matrix of the rotation vector w (rad), by Rodrigues' formula:
+    I + sin(th) K + (1 - cos(th)) K^2, K the cross-product matrix of w / th
+    (scalar arithmetic: three numbers, a frame set's hot path)."""
+    wx, wy, wz = (float(v) for v in w)
+    th = math.sqrt(wx * wx + wy * wy + wz * wz)
     if th < 1e-12:
         return np.eye(3)
-    k = w / th
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(th) * K + (1 - np.cos(th)) * K @ K
+    x, y, z = wx / th, wy / th, wz / th
+    s, c = math.sin(th), 1.0 - math.cos(th)
+    return np.array([[1 - c * (y * y + z * z), c * x * y - s * z, c * x * z + s * y],
+                     [c * x * y + s * z, 1 - c * (x * x + z * z), c * y * z - s * x],
+                     [c * x * z - s * y, c * y * z + s * x, 1 - c * (x * x + y * y)]])
 
 
 def noisy_camera_tag(s: Sighting, params: TagModelParams, rng: np.random.Generator) -> CameraTag:

@@ -190,3 +190,11 @@ def test_tag_sightings_equal_projecting_each_tag_into_each_camera(lobby):
         np.testing.assert_allclose([f[2] for f in fast], [q[2] for q in plain], rtol=1e-9, atol=1e-9)
         seen += len(plain)
     assert seen > 30                                    # the poses did see tags
+
+
+def test_scalar_rodrigues_equals_scipys_rotation_vector():
+    from scipy.spatial.transform import Rotation
+    from sim.tag_model import _small_rotation
+    rng = np.random.default_rng(6)
+    for w in [*rng.normal(0.0, 0.3, (20, 3)), np.zeros(3), np.array([1e-13, 0, 0])]:
+        np.testing.assert_allclose(_small_rotation(w), Rotation.from_rotvec(w).as_matrix(), atol=1e-12)

@@ -47,7 +47,7 @@ def pose_message(utime: int, x: float, y: float, yaw: float, v: float = 0.0, ome
     msg.utime = int(utime)
     msg.pos = [float(x), float(y), 0.0]
     msg.vel = [float(v * math.cos(yaw)), float(v * math.sin(yaw)), 0.0]
-    msg.orientation = [float(c) for c in quat_from_yaw(yaw)]
+    msg.orientation = quat_from_yaw(yaw).tolist()
     msg.rotation_rate = [0.0, 0.0, float(omega)]
     msg.accel = [0.0, 0.0, 0.0]
     return msg
