@@ -72,10 +72,11 @@ def test_planar_cast_agrees_with_pybullet_ray_tests(office, physics):
         assert np.mean(np.abs(mine[both] - theirs[both]) < 0.01) > 0.995
 
 
-def test_full_fidelity_publishes_camera_images(tmp_path):
+@pytest.mark.parametrize("renderer", ["raycast", "pybullet"])
+def test_full_fidelity_publishes_camera_images(renderer):
     with Composition() as comp:
         add_simulated_chair(comp, "paper_office", fidelity="full", start_pose=[20.0, 1.2, 0.0],
-                            camera_size=(640, 480))
+                            camera_size=(640, 480), renderer=renderer)
         probe = comp.bus("probe")
         got = {c: [] for c in channels.CAMERAS}
         for c in channels.CAMERAS:
