@@ -15,7 +15,10 @@ cantools encoding it asks for; samples outside it (building processes,
 grids, the episode's shortest path) count as setup. A sampler thread
 reads the main thread's frame every --interval seconds; it needs the GIL to do so, so samples are
 taken when the main thread releases it or at Python's switch interval,
-which is set to a tenth of the sampling interval while sampling.
+which is set to a tenth of the sampling interval while sampling. C code
+called through ctypes (sim/*.c) releases the GIL and so is sampled more
+often than its share: for CPU per timer and handler of a drive, use
+`benchmarks/sim_rtf.py --breakdown`.
 """
 import argparse
 import collections

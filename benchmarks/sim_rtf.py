@@ -73,23 +73,26 @@ class CallbackTimer:
     decoding is not counted."""
 
     def __init__(self):
-        self.cpu = {}
+        self.cpu = {}            # process name -> s
+        self.by_callback = {}    # (process name, timer name or channel) -> s
         self._subscribe = Bus.subscribe
 
-    def _timed(self, name, fn):
+    def _timed(self, name, what, fn):
         def timed(*args):
             t0 = time.thread_time()
             try:
                 return fn(*args)
             finally:
-                self.cpu[name] = self.cpu.get(name, 0.0) + time.thread_time() - t0
+                dt = time.thread_time() - t0
+                self.cpu[name] = self.cpu.get(name, 0.0) + dt
+                self.by_callback[name, what] = self.by_callback.get((name, what), 0.0) + dt
         return timed
 
     def patch(self):
         timer = self
 
         def subscribe(bus, channel, handler, msg_type=None):
-            return timer._subscribe(bus, channel, timer._timed(bus.name, handler), msg_type)
+            return timer._subscribe(bus, channel, timer._timed(bus.name, channel, handler), msg_type)
         Bus.subscribe = subscribe
 
     def unpatch(self):
@@ -97,7 +100,7 @@ class CallbackTimer:
 
     def wrap_timers(self, proc):
         for t in proc._timers:
-            t.fn = self._timed(proc.bus.name, t.fn)
+            t.fn = self._timed(proc.bus.name, f"timer {t.name}", t.fn)
 
 
 def run(world, fidelity, seconds, renderer, **sim_kwargs):
@@ -125,7 +128,8 @@ def run(world, fidelity, seconds, renderer, **sim_kwargs):
             counts = dict(sim.counts)
     finally:
         timer.unpatch()
-    return wall, loop_cpu[0], loop_cpu[0] - sum(timer.cpu.get(n, 0.0) for n in others), counts, sent
+    return (wall, loop_cpu[0], loop_cpu[0] - sum(timer.cpu.get(n, 0.0) for n in others), counts, sent,
+            timer.by_callback, loop_cpu[0] - sum(timer.cpu.values()))
 
 
 def main(argv=None) -> int:
@@ -137,6 +141,9 @@ def main(argv=None) -> int:
     ap.add_argument("--renderer", choices=["raycast", "pybullet"], default="raycast")
     ap.add_argument("--lidar-rate", type=float, help="Hz (default: the simulator's for each level)")
     ap.add_argument("--lidar-step", type=float, help="deg (default: the simulator's for each level)")
+    ap.add_argument("--breakdown", action="store_true",
+                    help="also print each process's timers and handlers in ms of CPU per simulated second "
+                         "(of the last run of each level)")
     args = ap.parse_args(argv)
     lidar = {"lidar_rate": args.lidar_rate, "lidar_step_deg": args.lidar_step}
     world = load_world(args.world)
@@ -156,6 +163,11 @@ def main(argv=None) -> int:
               f"steps, {runs[-1][4]['sim']} messages; collisions {c['collisions']}"
         print(f"{fid:<10} {args.seconds / sim_cpu:>14.1f} {args.seconds / cpu:>14.1f} {args.seconds / wall:>15.1f} "
               f"{TARGETS[fid]:>6.0f}x {os.getloadavg()[0]:>5.1f}  {out}")
+        if args.breakdown:
+            by_callback, rest = runs[-1][5], runs[-1][6]
+            for (proc, what), t in sorted(by_callback.items(), key=lambda kv: -kv[1]):
+                print(f"    {1e3 * t / args.seconds:7.2f} ms/s  {proc}: {what}")
+            print(f"    {1e3 * rest / args.seconds:7.2f} ms/s  the event loop itself and message decoding")
     return 0
 
 
