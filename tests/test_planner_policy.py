@@ -7,7 +7,7 @@ from chairlcm import behavior_set_t, behavior_t, semantic_map_t
 
 from procs.planner.actions import action_set
 from procs.planner.behaviour import behaviour_from_msg, behaviour_from_strings, parse_constraint, parse_step
-from procs.planner.belief import belief_from_msg, belief_to_msg
+from procs.planner.belief import Belief, Region, Sample, belief_from_msg, belief_to_msg, box
 from procs.planner.features import D, FEATURE_NAMES, action_features, belief_moments
 from procs.planner.gridplan import distances_from, nearest_free_cell, planning_grid
 from procs.planner.learning import (Demo, LearnParams, agreement, hinge_loss, loss_augmented_action,
@@ -168,3 +168,22 @@ def test_policy_weights_round_trip_and_bad_files(tmp_path):
     (tmp_path / "junk.json").write_text("not json")
     with pytest.raises(ValueError, match="junk.json"):
         BeliefPolicy.load(tmp_path / "junk.json")
+
+
+def test_an_action_towards_an_unreachable_region_moves_the_chair():
+    """A hypothesis inside a closed room: the action heads for the reachable
+    cell nearest it; from where that ends, choosing it again must not be
+    possible (a region action ending 0.65 m away would hold the chair still)."""
+    cells = np.zeros((100, 100), np.int8)                 # 10 m x 10 m at 0.1 m, free
+    cells[60, 60:91] = cells[90, 60:91] = cells[60:91, 60] = cells[60:91, 90] = 100   # closed room
+    grid = planning_grid(cells, 0.1, (0.0, 0.0), inflation_m=0.38)
+    room = [Region(1, "office", True, np.array([7.5, 7.5]), box(7.0, 7.0, 8.0, 8.0), np.eye(2) * 0.01)]
+    belief = Belief([Sample(1.0, {1: room[0]}, [], 0)])
+    labels = lambda chair: [a.label for a in action_set(belief, distances_from(grid, nearest_free_cell(grid, chair)),
+                                                        np.array(chair), [])]
+    assert "region(r1)" in labels([2.0, 7.5])
+    assert labels([7.5, 5.0]) == ["stop"]
+    open_room = planning_grid(np.where(np.arange(100)[:, None] == 60, 0, cells).astype(np.int8), 0.1,
+                              (0.0, 0.0), inflation_m=0.38)         # its south wall gone: enterable
+    field = distances_from(open_room, nearest_free_cell(open_room, [7.5, 5.0]))
+    assert [a.label for a in action_set(belief, field, np.array([7.5, 5.0]), [])] == ["stop", "region(r1)"]

@@ -33,7 +33,7 @@ class Action:
 class ActionParams:
     node_spacing_m: float = 2.0     # keep visited nodes at least this far apart
     min_travel_m: float = 1.0       # drop node and frontier actions that end this close to the chair
-    min_region_travel_m: float = 0.3  # ... region actions (their end lies deep inside the region)
+    min_region_travel_m: float = 0.3  # ... actions into a region (their end lies inside it)
     max_nodes: int = 24
     snap_m: float = 1.5             # move an end onto the nearest reachable cell within this
     region_inset_m: float = 1.5     # a region action ends this far inside the region
@@ -56,23 +56,25 @@ def _snap(field: DistanceField, xy, snap_m: float) -> int | None:
     return int(flat[np.argmin(d2)])
 
 
-def region_entry_cell(field: DistanceField, extent: np.ndarray, center, params: ActionParams) -> int | None:
-    """The nearest reachable cell well inside a region (where the shortest
-    path enters it; as deep as the region's reachable part allows, up to
-    region_inset_m); for a region beyond the planning grid (a hypothesis far
-    in unknown space), the reachable cell nearest its centre: the action
-    heads that way and is decided again as the map grows."""
+def region_entry_cell(field: DistanceField, extent: np.ndarray, center,
+                      params: ActionParams) -> tuple[int | None, bool]:
+    """(cell, inside): the nearest reachable cell well inside a region (where
+    the shortest path enters it; as deep as the region's reachable part
+    allows, up to region_inset_m), inside True; for a region the grid cannot
+    reach (a hypothesis in unknown space, or behind a wall), the reachable
+    cell nearest its centre, inside False: the action heads that way and is
+    decided again as the map grows."""
     for inset in (params.region_inset_m, 0.6 * params.region_inset_m, 0.3 * params.region_inset_m, 0.0):
         cells = field.grid.cells_in_polygon(extent, inset)
         if len(cells):
             d = field.dist[cells]
             if np.isfinite(d).any():
-                return int(cells[np.argmin(d)])
+                return int(cells[np.argmin(d)]), True
     reachable = field.reachable()
     if not len(reachable):
-        return None
+        return None, False
     gap = ((field.grid.xy_of(reachable) - np.asarray(center, float)) ** 2).sum(-1)
-    return int(reachable[np.argmin(gap)])
+    return int(reachable[np.argmin(gap)]), False
 
 
 def _make(kind, label, field: DistanceField, cell, region_id=None) -> Action | None:
@@ -108,21 +110,24 @@ def action_set(belief: Belief, field: DistanceField, chair_xy, frontiers,
     actions = [stop_action(chair_xy)]
     candidates = []
     for nid, xy in thin_nodes(belief.node_ids, belief.node_xy, params.node_spacing_m, params.max_nodes):
-        candidates.append(("node", f"node({nid})", _snap(field, xy, params.snap_m), None))
+        candidates.append(("node", f"node({nid})", _snap(field, xy, params.snap_m), None, False))
     for i, xy in enumerate(np.asarray(frontiers, float).reshape(-1, 2)):
-        candidates.append(("frontier", f"frontier({i})", _snap(field, xy, params.snap_m), None))
+        candidates.append(("frontier", f"frontier({i})", _snap(field, xy, params.snap_m), None, False))
     ml = belief.samples[int(np.argmax(belief.weights))] if belief.samples else None
     for rid in belief.region_ids():
         region = (ml.regions.get(rid) if ml else None) or next(
             s.regions[rid] for s in belief.samples if rid in s.regions)
-        cell = region_entry_cell(field, region.extent, belief.mean_region_center(rid), params)
-        candidates.append(("region", f"region(r{rid})", cell, rid))
+        cell, inside = region_entry_cell(field, region.extent, belief.mean_region_center(rid), params)
+        candidates.append(("region", f"region(r{rid})", cell, rid, inside))
     seen_cells = set()
-    for kind, label, cell, rid in candidates:
+    for kind, label, cell, rid, inside in candidates:
         if cell is None or (cell in seen_cells and kind != "region"):
             continue
         a = _make(kind, label, field, cell, rid)
-        near = params.min_region_travel_m if kind == "region" else params.min_travel_m
+        # An action into a region may end just past its edge; one towards a
+        # region it cannot reach must move the chair, or choosing it again
+        # from where it ended would hold the chair still.
+        near = params.min_region_travel_m if inside else params.min_travel_m
         if a is None or np.hypot(*(a.end - chair_xy)) < near:
             continue
         seen_cells.add(cell)
