@@ -5,7 +5,7 @@ import pytest
 
 from procs.chairspec import load_chair_spec
 from procs.planner.behaviour import behaviour_from_strings
-from procs.planner.controller import ControlParams, lidar_points, obstacle_clearance, track
+from procs.planner.controller import ControlParams, ObstacleMemory, lidar_points, obstacle_clearance, sweep_clear, track
 from procs.planner.follower import ARRIVED, FOLLOWING, Follower, FollowerParams
 from procs.planner.geometry import path_length
 from procs.planner.gridplan import distances_from, nearest_free_cell, planning_grid
@@ -98,6 +98,24 @@ def test_lidar_points_and_clearance_in_the_body_frame():
     assert not creep.blocked and 0 < creep.v <= p.creep_speed + 1e-9
     turn = track((0, 0, 0), np.array([[0.0, 0.0], [-5.0, 0.0]]), np.zeros((0, 2)), 0.0, p)
     assert turn.v == 0 and abs(turn.omega) == pytest.approx(p.max_yaw_rate)
+
+
+def test_obstacle_memory_keeps_a_jamb_the_scanners_no_longer_see():
+    """A jamb seen ahead at 1 m is beside the chair's middle after it drives
+    1 m on (blind to both scanners): remembered, it still stops a turn
+    towards it; forgotten after keep_s; moved with the chair's pose."""
+    p = ControlParams.from_chair_spec(load_chair_spec())
+    mem = ObstacleMemory(keep_s=2.0)
+    jamb = np.array([[1.0, p.half_width_m + 0.08]])       # body frame at the start pose
+    mem.add(jamb, (0.0, 0.0, 0.0), 0.0)
+    mem.add(np.zeros((0, 2)), (1.0, 0.0, 0.0), 1.0)          # 1 m on: the scan no longer holds it
+    beside = mem.body_points((1.0, 0.0, 0.0))
+    assert np.allclose(beside, [[0.0, p.half_width_m + 0.08]], atol=mem.cell_m)
+    assert sweep_clear(np.zeros((0, 2)), 0.0, 1.0, p) and not sweep_clear(beside, 0.0, 1.0, p)
+    mem.add(np.zeros((0, 2)), (1.0, 0.0, 0.0), 2.5)
+    assert len(mem.body_points((1.0, 0.0, 0.0))) == 0
+    mem.add(np.repeat(jamb, 50, axis=0) + np.linspace(0, 0.01, 50)[:, None], (0.0, 0.0, 0.0), 3.0)
+    assert len(mem.xy) == 1                                  # one point per lattice cell
 
 
 def _drive(follower, pose, seconds, dt=0.05):

@@ -96,6 +96,42 @@ def obstacle_clearance(points_body: np.ndarray, p: ControlParams, side_m: float)
     return float(x[ahead].min() - p.front_m) if ahead.any() else np.inf
 
 
+class ObstacleMemory:
+    """LIDAR points near the chair from the last keep_s seconds, held in the
+    odometry frame on a cell_m lattice (newest point per cell).
+
+    The two 270-degree scanners at the chair's front and back leave its
+    flanks blind: a door jamb beside the chair's middle is seen only before
+    the chair reaches it. Remembered, the footprint sweep still keeps a
+    chair that turns in the doorway off it (as a costmap's obstacle layer
+    keeps what the sensor no longer sees)."""
+
+    def __init__(self, keep_s: float = 2.0, radius_m: float = 2.0, cell_m: float = 0.05):
+        self.keep_s, self.radius_m, self.cell_m = keep_s, radius_m, cell_m
+        self.clear()
+
+    def clear(self) -> None:
+        self.xy, self.stamp = np.zeros((0, 2)), np.zeros(0)
+
+    def add(self, points_body: np.ndarray, pose, now_s: float) -> None:
+        x, y, yaw = pose
+        c, s = np.cos(yaw), np.sin(yaw)
+        near = points_body[np.hypot(points_body[:, 0], points_body[:, 1]) < self.radius_m]
+        world = np.column_stack([x + c * near[:, 0] - s * near[:, 1], y + s * near[:, 0] + c * near[:, 1]])
+        xy = np.concatenate([world, self.xy])
+        stamp = np.concatenate([np.full(len(world), now_s), self.stamp])
+        keep = (stamp > now_s - self.keep_s) & (np.hypot(xy[:, 0] - x, xy[:, 1] - y) < self.radius_m)
+        xy, stamp = xy[keep], stamp[keep]
+        _, first = np.unique(np.floor(xy / self.cell_m).astype(np.int64), axis=0, return_index=True)
+        self.xy, self.stamp = xy[first], stamp[first]       # the new points come first: newest kept
+
+    def body_points(self, pose) -> np.ndarray:
+        """(M, 2) the remembered points in the body frame at pose."""
+        dx, dy = self.xy[:, 0] - pose[0], self.xy[:, 1] - pose[1]
+        c, s = np.cos(pose[2]), np.sin(pose[2])
+        return np.column_stack([c * dx + s * dy, -s * dx + c * dy])
+
+
 def sweep_clear(points_body: np.ndarray, v: float, omega: float, p: ControlParams, steps: int = 6) -> bool:
     """No LIDAR point enters the footprint (grown by body_margin_m) while the
     chair follows (v, omega) for horizon_s: catches the corners of a

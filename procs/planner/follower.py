@@ -23,7 +23,7 @@ import numpy as np
 from .actions import Action, ActionParams, action_set
 from .behaviour import Behaviour
 from .belief import Belief
-from .controller import ControlParams, sweep_clear, track
+from .controller import ControlParams, ObstacleMemory, sweep_clear, track
 from .features import ground
 from .geometry import distance_to_boundaries, points_in_polygons, truncate_path
 from .gridplan import PlanningGrid, distances_from, nearest_free_cell, planning_grid
@@ -82,6 +82,7 @@ class Follower:
         self.belief: Belief | None = None
         self.pose = None
         self.obstacles = np.zeros((0, 2))
+        self.memory = ObstacleMemory()
         self.reset()
 
     # -- inputs ------------------------------------------------------------------
@@ -117,8 +118,14 @@ class Follower:
             self.distance_m += float(np.hypot(x - self.pose[0], y - self.pose[1]))
         self.pose = np.array([x, y, yaw], float)
 
-    def set_obstacles(self, points_body: np.ndarray) -> None:
-        self.obstacles = points_body
+    def set_obstacles(self, points_body: np.ndarray, now_s: float) -> None:
+        """The latest scans' points (body frame), with what the LIDARs saw
+        near the chair in the last seconds (ObstacleMemory: its blind flanks)."""
+        if self.pose is None:
+            self.obstacles = points_body
+            return
+        self.memory.add(points_body, self.pose, now_s)
+        self.obstacles = np.concatenate([points_body, self.memory.body_points(self.pose)])
 
     def command(self, command_id: str, behaviour: Behaviour, now_s: float) -> None:
         """A new command replaces the old one."""

@@ -94,7 +94,7 @@ class Planner(Process):
         m = self.lidar_mounts.get(channel)
         mount = msg.mount if any(msg.mount) else (m["x"], m["y"], np.radians(m["yaw"]))
         self._scans[channel] = lidar_points(msg.ranges, msg.rad0, msg.radstep, mount)
-        self.follower.set_obstacles(np.concatenate(list(self._scans.values())))
+        self.follower.set_obstacles(np.concatenate(list(self._scans.values())), self.clock.now())
 
     # -- timers ---------------------------------------------------------------------
     def tick(self):
