@@ -16,7 +16,7 @@ from procs.planner.rollout import DaggerHook, KnownMapSource, episode_result
 from procs.planner.truemap import Frame
 from procs.runtime import Composition
 from sim.simulator import Simulator
-from sim.world import shortest_path_length
+from sim.world import load_world, shortest_path_length
 from test_planner_process import behaviours
 
 
@@ -67,3 +67,27 @@ def test_dagger_learns_to_reach_the_goal_region(tmp_path):
     w1, w2 = (dagger(directions[1:], worlds, one, seed=1, run_episode=true_map_episode, progress=False)[0].W
               for _ in range(2))
     assert np.array_equal(w1, w2) and np.abs(w1).sum() > 0    # deterministic under the seed
+
+
+def test_expert_prefers_progress_to_a_short_step_back():
+    """At the kitchen door, with the room still unknown to the mapper: a long
+    action into the kitchen and a short one back along the hallway. The
+    least length + cost-to-go alone is the step back (from whose end the
+    step in is short again: the chair rocks in the doorway); the expert
+    takes the one that brings it nearer."""
+    from procs.planner.actions import Action
+    from procs.planner.behaviour import behaviour_from_strings
+    world = load_world("paper_office")
+    direction = next(d for d in load_directions([CORPUS_DIR / "paper_office.yaml"]) if d.id == "po-01")
+    expert = Expert(world, direction)
+    chair = np.array([22.0, 1.4])
+    def act(label, end, length):
+        end = np.asarray(end, float)
+        return Action("frontier", label, end, np.array([chair, end]), length, 0.0, 0.0)
+    actions = [Action("stop", "stop", chair, chair[None], 0.0, 0.0, 0.0),
+               act("back", [20.5, 1.2], 1.5), act("in", [22.0, 4.5], 6.0)]
+    step = behaviour_from_strings(["navigate(type:kitchen)"]).steps[0]
+    back, into = expert.cost_to_go([actions[1].end, actions[2].end])
+    assert 1.5 + back < 6.0 + into                     # the bare criterion would step back
+    assert expert.label(actions, chair, step, None, final=True) == 2
+    assert Expert(world, direction, min_progress_m=np.inf).label(actions, chair, step, None, final=True) == 1

@@ -175,3 +175,14 @@ def test_multi_step_behaviour_runs_in_order_and_a_new_command_replaces_it(world)
     assert sorted(set(seen_steps)) == [0, 1, 2, 3] and seen_steps == sorted(seen_steps)   # 3: the final stop
     f.command("c2", behaviour_from_strings(["navigate(type:kitchen)"]), t)
     assert f.state == FOLLOWING and f.step == 0 and f.command_id == "c2" and f.distance_m == 0
+
+
+def test_an_end_the_chair_was_blocked_short_of_is_left_out_for_a_while():
+    from procs.planner.actions import Action
+    f = Follower("known_map", params=FollowerParams(avoid_blocked_s=30.0, avoid_blocked_m=0.5))
+    def act(kind, end):
+        return Action(kind, kind, np.asarray(end, float), np.zeros((1, 2)), 1.0, 0.0, 0.0)
+    actions = [act("stop", [0, 0]), act("region", [2.0, 1.0]), act("frontier", [2.3, 1.2]), act("node", [5, 5])]
+    f.blocked_ends = [(np.array([2.0, 1.0]), 30.0)]
+    assert [a.end[0] for a in f._reachable(actions, 10.0)] == [0, 5]       # stop is always there
+    assert len(f._reachable(actions, 31.0)) == 4 and f.blocked_ends == []

@@ -2,7 +2,12 @@
 
 For a one-step direction it takes the action that lies on the shortest path
 to the goal: the least path length of the action plus the true cost-to-go
-from the action's end. For an intermediate step of a multi-step behaviour
+from the action's end, among the actions that bring the chair at least
+min_progress_m nearer the goal (by the true cost-to-go) when any does. Near
+the goal the actions on the mapper's grid may all be poor (the room beyond
+a door is still unknown, its only action a long one to a frontier): the
+least total alone then picks a short step back, from whose end it picks a
+step in again, and the chair rocks in the doorway. For an intermediate step of a multi-step behaviour
 (`navigate(type:hallway)` then `navigate(type:kitchen)`) the step's target is
 the first region of the route with the step's type, and it stops there.
 The expert stops when the chair is at its target.
@@ -17,11 +22,12 @@ from .truemap import floor_planning_grid
 
 
 class Expert:
-    def __init__(self, world, direction, resolution: float = 0.1, arrive_inset_m: float = 0.5):
+    def __init__(self, world, direction, resolution: float = 0.1, arrive_inset_m: float = 0.5,
+                 min_progress_m: float = 0.5):
         from sim.floorgrid import goal_mask
         self.world, self.direction = world, direction
         self.grid, fg = floor_planning_grid(world, resolution)
-        self.inset = arrive_inset_m
+        self.inset, self.min_progress_m = arrive_inset_m, min_progress_m
         mask = goal_mask(world, fg, direction.goal, direction.radius)
         self._goal_cells = np.flatnonzero(mask.ravel())
         if not len(self._goal_cells):
@@ -95,5 +101,9 @@ class Expert:
         if not moving:
             return 0
         ends = np.array([actions[i].end for i in moving])
-        total = np.array([actions[i].length for i in moving]) + self.cost_to_go(ends, target)
+        ctg = self.cost_to_go(ends, target)
+        total = np.array([actions[i].length for i in moving]) + ctg
+        nearer = ctg <= self.cost_to_go(chair_xy, target)[0] - self.min_progress_m
+        if nearer.any():
+            total[~nearer] = np.inf
         return moving[int(np.argmin(total))]

@@ -48,6 +48,8 @@ class FollowerParams:
     blocked_s: float = 1.5           # after being blocked this long, back up and decide again
     backup_s: float = 1.5            # ... backing up for at most this long
     backup_speed: float = 0.15       # m/s
+    avoid_blocked_s: float = 30.0    # after backing up, leave out actions ending near the blocked one's end
+    avoid_blocked_m: float = 0.5     # ... this near
     arrive_depth_m: float = 1.4      # known_map: stop this far inside the target (odometry drifts)
     actions: ActionParams = field(default_factory=ActionParams)
 
@@ -95,6 +97,7 @@ class Follower:
         self.distance_m = 0.0
         self.started_s = self.decided_s = self.blocked_since_s = self.backup_until_s = None
         self.turn_goal = None
+        self.blocked_ends = []      # (end xy, until s): ends the chair could not reach
         self.v = 0.0
         self.decisions = 0
         self.decision_ms = []
@@ -175,6 +178,18 @@ class Follower:
         d = self.policy.decide(actions, self.belief, step, self.behaviour, chair_xy)
         return d.index, d.costs, d.F
 
+    def _reachable(self, actions, now_s: float) -> list:
+        """actions without those ending where the chair was just blocked: an
+        end beside a wall the planning grid allows but the rectangular chair
+        cannot reach would be chosen again from where the chair backed up to
+        (move_base's recovery: clear the goal that failed)."""
+        self.blocked_ends = [(xy, t) for xy, t in self.blocked_ends if t > now_s]
+        if not self.blocked_ends:
+            return actions
+        ends = np.array([xy for xy, _ in self.blocked_ends])
+        return [a for a in actions if a.kind == "stop" or
+                np.hypot(*(ends - a.end).T).min() > self.params.avoid_blocked_m]
+
     def decide(self, now_s: float) -> DecisionRecord | None:
         """Choose the next action of the current step (None if nothing to decide)."""
         if self.state != FOLLOWING or not self.ready:
@@ -195,7 +210,8 @@ class Follower:
             self._finish(FAILED, "the chair is boxed in on the occupancy grid")
             return None
         field = distances_from(self.grid, src)
-        actions = action_set(self.belief, field, chair_xy, self.frontiers, self.params.actions)
+        actions = self._reachable(action_set(self.belief, field, chair_xy, self.frontiers, self.params.actions),
+                                  now_s)
         index, costs, F = self._choose(actions, step, chair_xy)
         record = DecisionRecord(actions, costs, index, F, (time.perf_counter() - t0) * 1e3, self.step)
         if self.on_decision is not None:
@@ -255,6 +271,8 @@ class Follower:
             self.blocked_since_s = self.blocked_since_s if self.blocked_since_s is not None else now_s
             if now_s - self.blocked_since_s > self.params.blocked_s:
                 self.blocked_since_s, self.backup_until_s = None, now_s + self.params.backup_s
+                if self.action is not None:
+                    self.blocked_ends.append((self.action.end.copy(), now_s + self.params.avoid_blocked_s))
         else:
             self.blocked_since_s = None
         self.v = cmd.v
