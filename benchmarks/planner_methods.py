@@ -3,13 +3,14 @@ hallway" in paper_office, over several seeds, for the three methods, in
 composed simulation (the whole stack: simulator, observer, mapper, language,
 planner).
 
-    .venv/bin/python benchmarks/planner_methods.py [--seeds 10] [--direction po-01] [--out DIR]
+    .venv/bin/python benchmarks/planner_methods.py [--seeds 10] [--direction po-01] [--out DIR] [--workers 2]
 
 Prints per method the success rate, distance (mean, std), time and SPL, the
 ratio of the language method's mean distance to known_map's (target <=
 1.15), writes DIR/results.json (FORMATS.md) and DIR/distances.png.
 """
 import argparse
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -19,8 +20,15 @@ from procs.planner.directions import CORPUS_DIR, load_directions
 from procs.planner.policy import DEFAULT_WEIGHTS, BeliefPolicy
 from procs.planner.rollout import run_episode
 from procs.tools.results import summarize, write_results
+from procs.tools.workers import in_workers
 
 METHODS = ("known_map", "language", "no_language")
+
+
+def _episode(world, direction, fidelity, weights, extra, job) -> dict:
+    method, seed = job
+    policy = None if method == "known_map" else BeliefPolicy.load(weights)
+    return run_episode(world, direction, method, seed, fidelity=fidelity, policy=policy, **extra)
 
 
 def main(argv=None):
@@ -33,19 +41,18 @@ def main(argv=None):
     ap.add_argument("--fidelity", default="kinematic", choices=("kinematic", "fast"))
     ap.add_argument("--language-model", default=None, help="language model directory (default: committed)")
     ap.add_argument("--out", default="benchmarks/out/planner_methods")
+    ap.add_argument("--workers", type=int, default=1, help="episodes run in this many processes")
     args = ap.parse_args(argv)
     worlds = {}
     direction = next(d for d in load_directions([args.directions], worlds) if d.id == args.direction)
     world = worlds[direction.world]
-    policy = BeliefPolicy.load(args.weights)
     extra = {"language_model_dir": args.language_model} if args.language_model else {}
-    runs = []
     jobs = [(m, s) for m in args.methods for s in range(args.seeds)]
-    for method, seed in tqdm(jobs, desc="episodes", unit="run"):
-        run = run_episode(world, direction, method, seed, fidelity=args.fidelity,
-                          policy=None if method == "known_map" else policy, **extra)
-        runs.append(run)
-        tqdm.write(f"{method:12s} seed {seed}: success {run['success']}, {run['distance_m']:.1f} m, "
+    episode = partial(_episode, world, direction, args.fidelity, args.weights, extra)
+    runs = [None] * len(jobs)
+    for i, run in tqdm(in_workers(episode, jobs, args.workers), total=len(jobs), desc="episodes", unit="run"):
+        runs[i] = run
+        tqdm.write(f"{run['method']:12s} seed {run['seed']}: success {run['success']}, {run['distance_m']:.1f} m, "
                    f"{run['time_s']:.1f} s, collisions {run['collisions']}")
     out = Path(args.out)
     fields = ("direction", "world", "method", "seed", "success", "stopped", "stop_pose", "distance_m",
