@@ -45,6 +45,7 @@ observer was wrong, tag errors).
 """
 import argparse
 import json
+import pickle
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -52,7 +53,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from chairlcm import drive_cmd_t
+from chairlcm import drive_cmd_t, region_observation_t, tag_detection_list_t
 from procs import channels
 from procs.chairspec import load_chair_spec
 from procs.observer.process import Observer
@@ -138,18 +139,30 @@ class RouteDriver(Process):
 
 
 class TimedObserver(Observer):
-    """The observer, with the CPU time of its wall and region work recorded."""
+    """The observer, with the CPU time of its wall and region work recorded,
+    and (record=True) the region logic's inputs in the order they came, for
+    benchmarks/observer_replay.py: POSE, LIDAR scans and each frame set's detections."""
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args, record: bool = False, **kwargs):
         self.cpu_ms = defaultdict(list)
+        self.inputs = [] if record else None
         super().__init__(*args, **kwargs)
 
+    def on_pose(self, chan, msg):
+        if self.inputs is not None:
+            self.inputs.append(("pose", chan, msg.encode()))
+        super().on_pose(chan, msg)
+
     def on_lidar(self, chan, msg):
+        if self.inputs is not None:
+            self.inputs.append(("lidar", chan, msg.encode()))
         t0 = time.process_time()
         super().on_lidar(chan, msg)
         self.cpu_ms["walls"].append((time.process_time() - t0) * 1e3)
 
     def observe(self, utime, chair_xy, detections):
+        if self.inputs is not None:
+            self.inputs.append(("observe", (utime, tuple(map(float, chair_xy))), [d.encode() for d in detections]))
         t0 = time.process_time()
         super().observe(utime, chair_xy, detections)
         self.cpu_ms["regions"].append((time.process_time() - t0) * 1e3)
@@ -293,13 +306,13 @@ def plan_route(world, n_regions: int | None):
     return legs, visited
 
 
-def run_world(world, n_regions, max_sim_s: float, fidelity: str = "full"):
+def run_world(world, n_regions, max_sim_s: float, fidelity: str = "full", record: bool = False):
     spec = load_chair_spec()
     legs, visited = plan_route(world, n_regions)
     wall0 = time.perf_counter()
     with Composition() as comp:
         add_simulated_chair(comp, world, fidelity=fidelity)
-        obs = comp.add(TimedObserver, mode="images" if fidelity == "full" else "detections")
+        obs = comp.add(TimedObserver, mode="images" if fidelity == "full" else "detections", record=record)
         driver = comp.add(RouteDriver, world, legs, spec)
         with tqdm(total=len(legs), desc=world.name, unit="leg") as bar:
             while not driver.done and comp.clock.now() < max_sim_s:
@@ -312,7 +325,24 @@ def run_world(world, n_regions, max_sim_s: float, fidelity: str = "full"):
     return {"visited": visited, "legs": len(legs), "legs_reached": reached, "sim_s": sim_s,
             "wall_s": time.perf_counter() - wall0, "observer_counts": counts,
             "revealed": revealed, "cpu_ms": dict(obs.cpu_ms),
-            "truth": driver.truth, "observations": driver.observations, "detections": driver.detections}
+            "truth": driver.truth, "observations": driver.observations, "detections": driver.detections,
+            "inputs": obs.inputs}
+
+
+def save_run(run, world, path: Path) -> None:
+    """A run as plain data (LCM messages encoded), for benchmarks/observer_replay.py."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = dict(run, world=str(world.path), observations=[m.encode() for m in run["observations"]],
+                detections=[m.encode() for m in run["detections"]])
+    path.write_bytes(pickle.dumps(data))
+
+
+def load_run(path: Path):
+    """(world, run) saved by save_run, the messages decoded again."""
+    data = pickle.loads(Path(path).read_bytes())
+    data["observations"] = [region_observation_t.decode(b) for b in data["observations"]]
+    data["detections"] = [tag_detection_list_t.decode(b) for b in data["detections"]]
+    return load_world(data.pop("world")), data
 
 
 def local_from_world(world):
@@ -475,6 +505,9 @@ def main() -> int:
     ap.add_argument("--fidelity", choices=("full", "fast"), default="full",
                     help="full: rendered images through the detector (the figures); fast: the "
                          "simulator's geometric detections, to try the region logic quickly")
+    ap.add_argument("--record", metavar="DIR", default=None,
+                    help="also save each world's run (the observer's inputs, ground truth) to "
+                         "DIR/<world>.pkl for benchmarks/observer_replay.py")
     args = ap.parse_args()
     names = args.worlds or [w for w in DEFAULT_WORLDS if (WORLDS_DIR / f"{w}.yaml").exists()]
     missing = [w for w in (args.worlds or DEFAULT_WORLDS) if not Path(w).exists() and not (WORLDS_DIR / f"{w}.yaml").exists()]
@@ -485,7 +518,9 @@ def main() -> int:
     results = []
     for name in names:
         world = load_world(name if Path(name).exists() else WORLDS_DIR / f"{name}.yaml")
-        run = run_world(world, args.regions, args.max_sim_s, args.fidelity)
+        run = run_world(world, args.regions, args.max_sim_s, args.fidelity, record=bool(args.record))
+        if args.record:
+            save_run(run, world, Path(args.record) / f"{world.name}.pkl")
         res = score(world, run)
         plot(world, run, res, out / f"observer_quality_{world.name}.png")
         res.pop("_wrong")

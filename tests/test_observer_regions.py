@@ -199,3 +199,64 @@ def test_forgets_old_tags_and_merges_repeated_sightings():
     assert len(tracker.tags) == 2
     est = tracker.update(6_000_000, [0, 0], [], None)
     assert tracker.tags == [] and est.region_type == ""
+
+
+def test_the_chair_is_judged_half_a_wall_ahead_of_its_origin():
+    p = RegionParams(wall_half=0.05, min_step=0.02)  # explicit: the figures below depend on them
+    assert regions.boundary_point(np.array([1.0, 2.0]), None, p).tolist() == [1.0, 2.0]
+    ahead = regions.boundary_point(np.array([1.0, 2.0]), np.array([1.0, 1.9]), p)
+    assert ahead == pytest.approx([1.0, 2.05])
+    # turning on the spot (odometry jitter): no heading, the origin itself
+    assert regions.boundary_point(np.array([1.0, 2.0]), np.array([1.01, 2.0]), p).tolist() == [1.0, 2.0]
+
+
+def test_in_a_doorway_only_between_its_jambs_near_their_line(scene):
+    walls = walls_seen(scene, 3.5, 0.0, 0.0)
+    assert len(walls.doorways) > 0
+    assert regions.in_doorway([4.95, 0.0], walls, P)
+    assert regions.in_doorway([5.1, 0.3], walls, P)
+    assert not regions.in_doorway([4.5, 0.0], walls, P)    # in the hallway, before the door
+    assert not regions.in_doorway([4.95, 1.0], walls, P)   # beside the door, past a jamb
+    assert not regions.in_doorway([4.95, 0.0], None, P)
+
+
+def crossing(scene, params, step_m):
+    """Drive from the hallway through the door into the kitchen, at step_m per
+    frame set from 4.5 m on: [(x, region type, transition)]."""
+    tracker, memory = RegionTracker(params), WallMemory()
+    out = []
+    for k, x in enumerate(np.r_[np.arange(1.0, 4.5, 0.25), np.arange(4.5, 5.6, step_m)]):
+        u = k * 100_000
+        seen = [t for t in (HALL_TAG, HALL_TAG_2, KITCHEN_TAG, KITCHEN_TAG_2) if t[2][0] > x + 0.5]
+        est = tracker.update(u, [x, 0.0], seen, walls_seen(scene, x, 0.0, 0.0, memory, u))
+        out.append((round(float(x), 3), est.region_type, est.transition))
+    return out
+
+
+def test_crossing_a_door_slowly_never_says_unknown(scene):
+    # at 0.15 m/s the chair's origin is in the wall's thickness for several frame sets,
+    # where both sides are beyond a barrier
+    out = crossing(scene, P, 0.015)
+    assert all(t for x, t, _ in out if x > 2.0), [(x, t) for x, t, _ in out if not t]
+    assert all(t == "hallway" for x, t, _ in out if x < 4.9)
+    assert all(t == "kitchen" for x, t, _ in out if x > 5.15)
+    assert len([x for x, _, f in out if f]) == 1
+    # without the doorway rule it drops to unknown in the wall
+    assert any(not t for x, t, _ in crossing(scene, RegionParams(door_depth=0.0), 0.015) if x > 2.0)
+
+
+def test_regions_change_in_the_walls_middle():
+    # the door's wall as seen from both sides: faces at x = 4.95 and 5.05, a doorway in each
+    faces = [4.95, 5.05]
+    walls = WallFeatures(np.array([s for x in faces for s in ([[x, -3], [x, -0.5]], [[x, 0.5], [x, 3]])], float),
+                         np.array([[[x, -0.5], [x, 0.5]] for x in faces], float),
+                         np.array([[x, y] for x in faces for y in (-0.5, 0.5)], float))
+
+    def switch(params):
+        tracker = RegionTracker(params)
+        for k, x in enumerate(np.arange(4.0, 6.0, 0.02)):
+            if tracker.update(k * 100_000, [x, 0.0], [HALL_TAG, KITCHEN_TAG], walls).region_type == "kitchen":
+                return x
+    # judged from the origin, the kitchen begins past the far face; half a wall ahead, mid-wall
+    assert switch(RegionParams(wall_half=0.0)) == pytest.approx(5.06)
+    assert switch(P) == pytest.approx(5.02)

@@ -31,6 +31,11 @@ regions seen. Barriers are those of the scans of the last second
 enters a door). A passage wider than 2 * half_gap, or a hallway's mouth
 seen from inside the hallway, is no barrier: there the vote below decides.
 
+The chair's place for all of this is boundary_point: its origin moved
+wall_half (0.05 m, half an interior wall) along its way since the last
+frame set, since regions meet in a wall's middle while the LIDAR sees its
+faces; without it the new region would be entered only past the far face.
+
 With that rule the tracker
   1. remembers every region tag's world position per id and place, for
      `memory_s` seconds after it was last seen, so tags behind the chair
@@ -51,7 +56,11 @@ With that rule the tracker
      chair's space (it went through a barrier, or nothing was known yet);
      otherwise, and for unknown, after the new answer wins `confirm_sets`
      frame sets in a row, which removes one-set flicker of the vote where no
-     wall decides and of the chair's origin right on a doorway's line;
+     wall decides. In a doorway (in_doorway: between its jambs, within
+     door_depth of their line) the tags of both sides are beyond a barrier,
+     the old region's behind the near face and the new one's past the far
+     face: there the current type is kept, not dropped to unknown, until the
+     new region's tags are in the chair's space;
   5. reports a transition when the adopted type changes, or when the tags
      that supported it all went beyond a barrier and new ones took over
      (two adjacent offices); every remembered tag not supporting the current
@@ -84,6 +93,9 @@ class RegionParams:
     merge_radius: float = 1.0    # m: sightings of one id this close are one tag
     min_distance: float = 0.5    # m: floor of the vote's distance weight
     confirm_sets: int = 2        # frame sets a new type must win in a row (where no wall decides)
+    wall_half: float = 0.05      # m: regions meet mid-wall, this far beyond the face the LIDAR sees
+    min_step: float = 0.01       # m: a chair moving less than this between frame sets has no heading
+    door_depth: float = 0.2      # m: within this of a doorway's line, between its jambs, is in it
 
 
 @dataclass(eq=False)  # identity: two tags may share an id in different places
@@ -288,6 +300,19 @@ def separated_by_wall(chair_xy, tags_xy, walls: WallFeatures | None, params: Reg
     return out
 
 
+def in_doorway(point, walls: WallFeatures | None, params: RegionParams) -> bool:
+    """Whether point is in a doorway: between its jambs and within door_depth
+    of the line through them (in the wall's thickness, give or take the
+    scatter of the jambs seen from either side)."""
+    if walls is None or len(walls.doorways) == 0:
+        return False
+    a, b = walls.doorways[:, 0], walls.doorways[:, 1]
+    ab, ap = b - a, np.asarray(point, float) - a
+    f = np.einsum("ij,ij->i", ap, ab) / np.einsum("ij,ij->i", ab, ab)
+    off = np.abs(ab[:, 0] * ap[:, 1] - ab[:, 1] * ap[:, 0]) / np.hypot(*ab.T)
+    return bool(np.any((f > 0) & (f < 1) & (off < params.door_depth)))
+
+
 def vote(chair_xy, tags: list[RememberedTag], params: RegionParams) -> dict[str, float]:
     """Region type -> summed weight 1 / max(d, d_min)^2 of the given tags."""
     scores: dict[str, float] = {}
@@ -305,6 +330,19 @@ def in_front(chair_xy, tag: RememberedTag, params: RegionParams) -> bool:
         return True
     rel = chair_xy - tag.pos[:2]
     return float(rel @ tag.normal) > -(params.behind_margin + params.normal_error * float(np.hypot(*rel)))
+
+
+def boundary_point(chair_xy, previous_xy, params: RegionParams) -> np.ndarray:
+    """Where to judge the chair's region from: its origin moved wall_half
+    along its way since the previous frame set. The LIDAR sees a wall's
+    faces, but regions meet in the wall's middle, so the origin alone would
+    leave the old region at the near face and enter the new one only past
+    the far face."""
+    if previous_xy is None:
+        return chair_xy
+    step = chair_xy - previous_xy
+    length = float(np.hypot(*step))
+    return chair_xy + step * (params.wall_half / length) if length >= params.min_step else chair_xy
 
 
 @dataclass
@@ -327,6 +365,7 @@ class RegionTracker:
     _candidate_runs: int = 0
     _known: str = ""                                  # last non-empty adopted type
     _known_support: set = field(default_factory=set)  # and the tags that supported it
+    _last_xy: np.ndarray | None = None                # the chair at the previous frame set
 
     def remember(self, utime: int, tag_id: int, tag_type: str, pos, normal=None) -> None:
         pos = np.asarray(pos, float)
@@ -349,6 +388,7 @@ class RegionTracker:
         p = self.params
         self.tags = [t for t in self.tags if utime - t.last_utime <= p.memory_s * 1e6]
         chair_xy = np.asarray(chair_xy, float)
+        chair_xy, self._last_xy = boundary_point(chair_xy, self._last_xy, p), chair_xy
         near = [t for t in self.tags if np.hypot(*(t.pos[:2] - chair_xy)) <= p.max_range]
         apart = separated_by_wall(chair_xy, [t.pos[:2] for t in near], walls, p)
         here = [t for t, a in zip(near, apart) if not a]
@@ -356,6 +396,10 @@ class RegionTracker:
         best = max(scores, key=scores.get) if scores else ""
         total = sum(scores.values())
 
+        if not best and self.current and in_doorway(chair_xy, walls, p):
+            # in a doorway's thickness both sides are beyond a barrier: the chair has left
+            # the old region only once the new one's tags are in its space
+            best = self.current
         if best == self._candidate:
             self._candidate_runs += 1
         else:
