@@ -95,3 +95,29 @@ def test_bad_entries_are_rejected_naming_file_and_entry(tmp_path):
     d = _write(tmp_path, [json.dumps(good), json.dumps(good)])
     with pytest.raises(corpus.CorpusError, match="duplicate id 'x1'"):
         corpus.load("annotation", d)
+
+
+def test_landmarks_keep_the_region_grounding_and_leaving_is_no_goal(examples):
+    """Landmarks have no symbol: "with the vending machine", "past the water
+    fountain" ground nothing, a landmark "in the lobby" goes to the lobby,
+    one "next to the elevators" to the place next to them."""
+    ann = {e.text: set(e.tree.groundings) for e in examples[0] if e.source == "hand"}
+    assert ann["go to the lounge with the vending machine"] == {"lounge"}
+    assert ann["go to the couch in the lobby"] == {"lobby"}
+    assert ann["go to the cafeteria that is past the water fountain"] == {"cafeteria"}
+    beh = {(e.map, e.text): e.behaviour for e in examples[1] if e.source == "hand"}
+    assert beh[("m1", "go down the hall past the water fountain and into the kitchen")].steps == (
+        "navigate(r3)", "stop")
+    assert beh[("m5", "leave the office and go to the library")].steps == ("navigate(type:library)", "stop")
+    assert beh[("m9", "go to the water fountain next to the elevators")].steps == ("navigate(next_to(r4))", "stop")
+    assert beh[("m8", "go down the hall to the library and then to the cafeteria")].steps == (
+        "navigate(r4)", "navigate(r6)", "stop")
+
+
+def test_the_planners_directions_are_not_in_the_corpus(examples):
+    """procs/planner/directions is the held-out check of benchmarks/language_directions.py;
+    only its one-phrase directions ("go to the kitchen") also occur here."""
+    from procs.planner.directions import corpus_files, load_directions
+    texts = {e.text for exs in examples for e in exs if e.source == "hand"}
+    shared = {d.text for d in load_directions(corpus_files())} & texts
+    assert all(len(t.split()) <= 5 for t in shared), shared

@@ -73,3 +73,18 @@ def test_unknown_words_and_synonyms(model):
     u = model.understand("take me to the zorp")
     assert u.unknown_words == ["zorp"]
     assert u.annotations[0][0] == ()
+
+
+def test_landmark_phrases_keep_the_region_goal(model):
+    """Directions of the planner's corpus (never in the language corpus): a
+    landmark is not a goal the symbols can name, the region it is in is."""
+    cases = {"go to the kitchen with the vending machine": "type:kitchen",
+             "go to the table in the lounge": "type:lounge",
+             "go down the hallway past the water fountain and into the kitchen": "type:kitchen",
+             "go to the lounge that is past the water fountain": "type:lounge"}
+    for text, goal in cases.items():
+        u = model.understand(text)
+        assert not u.unknown_words, (text, u.unknown_words)
+        steps = u.behaviours[0][0].steps
+        assert steps[-2:] == (f"navigate({goal})", "stop"), (text, steps)
+        assert goal.split(":")[1] in u.annotations[0][0], (text, u.annotations[0])

@@ -19,6 +19,7 @@ named type, "type:T" when the map has none) and put actions at verb phrases.
 """
 from dataclasses import dataclass
 
+from .. import vocab
 from . import symbols as S
 from .tree import Tree
 from .words import (DIRECTIONS, OBJECTIVE_WORDS, REGION_INDEX, REGION_PHRASES, RELATION_INDEX,
@@ -27,7 +28,7 @@ from .words import (DIRECTIONS, OBJECTIVE_WORDS, REGION_INDEX, REGION_PHRASES, R
 _TAGS = {
     "VB": """go head take bring drive wheel roll move get find continue enter turn stop wait park
              follow cross pass return come make carry push hurry reach visit let halt stay pull bear
-             veer swing hook show keep be steer navigate proceed travel""",
+             veer swing hook show keep be steer navigate proceed travel leave exit""",
     "VBP": "want need like are",
     "VBZ": "is",
     "MD": "could can would will 'd",
@@ -45,7 +46,7 @@ _TAGS = {
              break space men ladies chair favor u corner middle bit""",
     "NNS": "elevators lifts stairs toilets restrooms bathrooms labs offices halls hallways classrooms conference meeting",
     "JJ": """next main big small nearest closest first second far other quick careful gentle nice
-             little open front""",
+             little open front north south east west""",
     "IN": """through past near by beside behind before at in into of from toward towards via for on
              with after until opposite beyond alongside facing""",
     "TO": "to",
@@ -70,6 +71,8 @@ DIRECTION_NOUNS = {"left", "right"}
 TURN_VERBS = {"turn", "bear", "veer", "swing", "hook"}
 STOP_VERBS = {"stop", "wait", "park", "halt", "stay"}
 TRAVERSE_VERBS = {"cross", "follow"}
+LANDMARK_WORDS = {t.split("_")[-1] for t in vocab.LANDMARK_TYPES} - {"elevator", "stairs"}   # region words too
+LEAVE_VERBS = {"leave", "exit"}          # the place named is where the chair is: no goal
 PHRASAL = {"over", "around", "out", "on", "back", "off"}
 OF_NOUN_RELATIONS = {"end": "end_of", "left": "left_of", "right": "right_of",
                      "front": "in_front_of", "back": "behind"}
@@ -114,6 +117,8 @@ def _tag(words: list[str]) -> list[str]:
         elif w in ("conference", "meeting") and nxt in ("room", "rooms"):
             t = "NN"
         elif w == "front" and prev == "in":
+            t = "NN"
+        elif w == "can" and prev == "trash":
             t = "NN"
         tags.append(t)
     return tags
@@ -168,11 +173,21 @@ def _np(tk: _Tok, allow_mods: bool) -> Tree:
     if tk.peek()[0] == "of":
         np = Tree("NP", [np, Tree("PP", [tk.take(), _np(tk, allow_mods)])])
     while allow_mods:
-        mod = _relation_phrase(tk) or _relative_clause(tk)
+        mod = _relation_phrase(tk) or _relative_clause(tk) or _landmark_place(tk, np)
         if mod is None:
             break
         np = Tree("NP", [np, mod])
     return np
+
+
+def _landmark_place(tk: _Tok, np: Tree):
+    """PP "in the lounge" of "the table in the lounge": where a landmark
+    (no region type, so no symbol) is, which is what the phrase grounds to."""
+    words = np.words()
+    if words[-1] in LANDMARK_WORDS and find_phrase(words, REGION_INDEX) is None \
+            and tk.peek()[0] in ("in", "on", "at") and tk.peek(1)[1] in NP_START:
+        return Tree("PP", [tk.take(), _np(tk, True)])
+    return None
 
 
 def _starts_relation(tk: _Tok) -> bool:
@@ -214,6 +229,8 @@ def _relation_phrase(tk: _Tok):
         return Tree("PP", [tk.take(), _np(tk, False)])
     if w in ("at", "to", "in", "on") and w1 in ("the", "your") and tk.peek(2)[0] in OF_NOUN_RELATIONS \
             and tk.peek(3)[0] == "of":
+        return Tree("PP", [tk.take(), _np(tk, False)])
+    if w == "in" and w1 in ("front", "back") and tk.peek(2)[0] == "of":
         return Tree("PP", [tk.take(), _np(tk, False)])
     return None
 
@@ -257,6 +274,13 @@ def _vp(tk: _Tok) -> Tree:
             continue
         if t == "RP":
             kids.append(Tree("PRT", [tk.take()]))
+            continue
+        j = 0
+        while tk.peek(j)[1] in (",", "CC") or tk.peek(j)[0] == "then":
+            j += 1
+        if j and tk.peek(j)[1] in ("IN", "TO") and tk.peek(j + 1)[1] in NP_START:
+            # "go down the hall and into the kitchen", "..., and then to the lab": one verb
+            kids += [tk.take() for _ in range(j)]
             continue
         mod = _pp_or_advp(tk)
         if mod is None:
@@ -398,6 +422,8 @@ class Grounder:
                     return {f"{rel}({o})" for o in self.heads(phr[1].groundings)} | self._relations_only(phr[1].groundings)
                 return child
             head = self.heads(phr[0].groundings)
+            if not head:       # a landmark ("the water fountain next to the elevators"): its place
+                return _absorb(child)
             subs = [S.parse_symbol(s) for s in child if S.parse_symbol(s).kind == S.SUB]
             out = set(phr[0].groundings)
             for sub in subs:
@@ -485,7 +511,7 @@ class Grounder:
             return _absorb(child)
         goal, subs, verb_obj = self._goal_and_subs(node, phr)
         subs = self.choose_subspaces(subs)
-        if verb in TRAVERSE_VERBS and verb_obj:
+        if verb in TRAVERSE_VERBS | LEAVE_VERBS and verb_obj:
             goal -= self.heads(verb_obj[0].groundings)
         out = {s for s in child if S.parse_symbol(s).kind in (S.CON, S.OBJECTIVE)}
         out |= {s for s in child if S.is_action(S.parse_symbol(s))}
@@ -514,6 +540,8 @@ class Grounder:
         elif verb in TRAVERSE_VERBS and verb_obj:
             out |= {f"traverse({o})" for o in self.heads(verb_obj[0].groundings)}
         out |= {s for s in child if S.parse_symbol(s).kind == S.OBJECTIVE}
+        if self._objective([verb]):            # "hurry to the restroom"
+            out.add(self._objective([verb]))
         return _absorb(out)
 
     # behaviours: of several objects of the goal's type, the one the map says

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .features import Space, language_features
+from .features import Space, language_features, phrase_meaning
 from .loglinear import FactorModel, Row
 from .tree import Tree
 
@@ -84,11 +84,13 @@ def infer(tree: Tree, space: Space, model: FactorModel, resolve, beam: int = 3,
     factors = 0
     for node in tree.phrases():
         lang = model.lang_vector(language_features(node, resolve))
+        named = phrase_meaning(node, resolve)
         kids = node.phrase_children()
         subset = None
         if rules is not None:
             child_rules = frozenset().union(*[rule_sets[id(c)] for c in kids]) if kids else frozenset()
-            rl = rules.logits(rules.lang_vector(language_features(node, resolve)), rule_space, child_rules)
+            rl = rules.logits(rules.lang_vector(language_features(node, resolve)), rule_space, child_rules,
+                              named=named)
             factors += len(rule_space)
             active = rl > math.log(rule_threshold / (1 - rule_threshold))
             rule_sets[id(node)] = frozenset(rule_space.symbols[i] for i in np.nonzero(rl > 0)[0])
@@ -100,7 +102,7 @@ def infer(tree: Tree, space: Space, model: FactorModel, resolve, beam: int = 3,
         entries = []
         for lp, parts in combos:
             children = frozenset().union(*[p.groundings[id(c)] for p, c in zip(parts, kids)]) if kids else frozenset()
-            logits = model.logits(lang, space, children, subset)
+            logits = model.logits(lang, space, children, subset, named)
             factors += len(logits)
             for idx, slp in _top_sets(logits, beam):
                 ix = sorted(idx) if subset is None else sorted(subset[list(idx)].tolist())
@@ -135,5 +137,6 @@ def training_rows(tree: Tree, resolve, rule_of=None) -> list[Row]:
     for node in tree.phrases():
         kids = node.phrase_children()
         children = frozenset().union(*[conv(c.groundings) for c in kids]) if kids else frozenset()
-        rows.append(Row(language_features(node, resolve), children, conv(node.groundings)))
+        rows.append(Row(language_features(node, resolve), children, conv(node.groundings),
+                        phrase_meaning(node, resolve)))
     return rows

@@ -16,10 +16,64 @@ import scipy.sparse as sp
 from . import symbols as S
 from .geometry import (MapContext, chair_inside, distance_from_chair, nearest_of_type,
                        placeholder, relation_holds)
-from .words import ACTION_KINDS, DIRECTIONS, OBJECTIVES
+from .words import (ACTION_KINDS, DIRECTIONS, OBJECTIVE_WORDS, OBJECTIVES, REGION_PHRASES,
+                    RELATION_PHRASES)
 from .. import vocab
 
-CHILD_FEATURES = ("eq", "a_obj", "b_obj", "a_sub_r", "rb_sub", "a_sub_any", "a_head", "a_fits")
+# Features of a symbol given the phrase's children (eq ... a_fits) and given
+# what the phrase's own words name (*_named). "eq_any" is eq under one column
+# for every kind, so passing a grounding up is learnt once for all kinds.
+CHILD_FEATURES = ("eq", "eq_any", "a_obj", "b_obj", "a_sub_r", "rb_sub", "a_sub_any", "a_head", "a_fits",
+                  "a_pick", "a_named", "b_named", "r_named", "x_named")
+KIND_INDEPENDENT = {"eq_any": "child=eq"}
+
+
+def _meaning_index():
+    """(phrase words, meaning) for every name of a type, relation, objective
+    and direction, longest first: 't:kitchen', 'r:down', 'o:quickly', 'd:left'."""
+    pairs = [(tuple(p.split()), f"t:{k}") for k, ps in REGION_PHRASES.items() for p in ps]
+    pairs += [(tuple(p.split()), f"r:{k}") for k, ps in RELATION_PHRASES.items() for p in ps]
+    pairs += [((w,), f"o:{k}") for k, ws in OBJECTIVE_WORDS.items() for w in ws]
+    pairs += [((d,), f"d:{d}") for d in DIRECTIONS]
+    return sorted(pairs, key=lambda kv: -len(kv[0]))
+
+
+MEANING_INDEX = _meaning_index()
+
+
+def own_words(node, resolve) -> list[str]:
+    """The words a phrase says itself, in order: its preterminals, the words
+    of its base-phrase children and the first word of its other children
+    ("the end" + "of" of "the end of the hall")."""
+    out = []
+    for c in node.children:
+        if c.is_preterminal:
+            out.append(resolve(c.children[0]))
+        elif all(g.is_preterminal for g in c.children):
+            out += [resolve(g.children[0]) for g in c.children]
+        elif c.children[0].is_preterminal:
+            out.append(resolve(c.children[0].children[0]))
+    return out
+
+
+def phrase_meaning(node, resolve) -> frozenset:
+    """The types, relations, objectives and directions a phrase's own words
+    name (longest name first, names do not overlap); the grounding side
+    matches them against each symbol (the *_named features), so a word that
+    names a type grounds every symbol of that type, seen in training or not."""
+    words = tuple(own_words(node, resolve))
+    out, i = set(), 0
+    while i < len(words):
+        for phrase, meaning in MEANING_INDEX:
+            if words[i:i + len(phrase)] == phrase:
+                out.add(meaning)
+                i += len(phrase)
+                break
+        else:
+            i += 1
+    if any(m.startswith("d:") for m in out):
+        out.add("d:any")
+    return frozenset(out)
 
 
 def language_features(node, resolve) -> list[str]:
@@ -91,6 +145,9 @@ class Space:
     entities: list                   # entity names (types or objects)
     requires: sp.csr_matrix          # (M, n_rules) rules each symbol needs (HDCG)
     rule_names: tuple
+    ent_type: np.ndarray | None = None   # (E+1,) region type index of each entity, -1: none
+    ent_dist: np.ndarray | None = None   # (E+1,) m from the chair (behaviours; inf: placeholder)
+    x_key: list | None = None        # what an objective, turn or rule symbol is named by ('o:quickly')
     holds: np.ndarray | None = None  # (E+1, R+1, E+1): relation r holds of objects a, b (behaviours)
     _table: np.ndarray | None = field(default=None, init=False, repr=False)    # feature_table cache
     _table_n: int = field(default=0, init=False, repr=False)
@@ -108,6 +165,10 @@ class Space:
     def __post_init__(self):
         self.index = {s: i for i, s in enumerate(self.symbols)}
         self.ent_index = {e: i for i, e in enumerate(self.entities)}
+        self.x_symbols = {}
+        for i, key in enumerate(self.x_key or ()):
+            if key:
+                self.x_symbols.setdefault(key, []).append(i)
 
     def __len__(self):
         return len(self.symbols)
@@ -132,8 +193,27 @@ class Space:
             self._table, self._table_n = table, n_features
         return self._table
 
-    def child_entries(self, child_symbols, columns, subset=None):
-        """Nonzero child features for a set of child groundings:
+    def _pick(self, obj, head, fits) -> np.ndarray:
+        """Of the objects the children name, per type, the one a phrase
+        means: one a child's relation is about (head), else one the named
+        relation holds for (fits), else any; of those, the nearest to the
+        chair ("the kitchen" of two is the near one; "the kitchen down
+        the hall" the one down it)."""
+        pick = np.zeros(len(obj), bool)
+        dist = self.ent_dist if self.ent_dist is not None else np.zeros(len(obj))
+        for t in np.unique(self.ent_type[obj]):
+            cand = obj & (self.ent_type == t)
+            for prefer in (head, fits):
+                if (cand & prefer).any():
+                    cand = cand & prefer
+                    break
+            ix = np.nonzero(cand)[0]
+            pick[ix[np.argmin(dist[ix])]] = True
+        return pick
+
+    def child_entries(self, child_symbols, columns, subset=None, named=frozenset()):
+        """Nonzero child features for a set of child groundings and the
+        meanings the phrase's words name (phrase_meaning):
         (symbol positions, column indexes), positions into subset when given.
         columns[cf] maps symbol -> column of (its kind, cf), or -1 where cf
         does not apply."""
@@ -170,11 +250,24 @@ class Space:
             fits[-1] = False
         else:
             fits = np.zeros(E, bool)
+        pick = self._pick(obj, head, fits)
+        type_named = np.array([f"t:{t}" in named for t in vocab.REGION_TYPES] + [False])
+        ent_named = type_named[self.ent_type]                   # entity -1 has type -1: False
+        rel_named = np.array([f"r:{r}" in named for r in vocab.RELATIONS] + [False])
+        x_named = np.zeros(len(self.symbols), bool)
+        for key in named:
+            x_named[self.x_symbols.get(key, [])] = True
         sel = slice(None) if subset is None else subset
         a_id, b_id, r_id = self.a_id[sel], self.b_id[sel], self.r_id[sel]
         vals = {
             "a_fits": fits[a_id],
+            "a_pick": pick[a_id],
             "eq": eq[sel],
+            "eq_any": eq[sel],
+            "a_named": ent_named[a_id],
+            "b_named": ent_named[b_id],
+            "r_named": rel_named[r_id],
+            "x_named": x_named[sel],
             "a_obj": obj[a_id],
             "b_obj": obj[b_id],
             "a_sub_r": sub[r_id, a_id],
@@ -215,12 +308,27 @@ def _build_space(symbols, static_feats, entities, gindex: FeatureIndex, type_of,
             rc.append(rix[name])
     requires = sp.csr_matrix((np.ones(len(rr)), (rr, rc)), shape=(len(symbols), len(rule_names)))
     objs_ = lambda p, x: ent.get(x, -1) if p.kind not in (S.TURN, S.OBJECTIVE, "rule") else -1
+    tix = {t: i for i, t in enumerate(vocab.REGION_TYPES)}
+    ent_type = np.array([tix[type_of(e)] for e in entities] + [-1], dtype=np.int64)
     return Space(list(symbols), parts, static,
                  np.array([objs_(p, p.a) for p in parts], dtype=np.int64),
                  np.array([objs_(p, p.b) for p in parts], dtype=np.int64),
                  np.array([rel.get(p.r, -1) for p in parts], dtype=np.int64),
                  np.array([kinds.index(p.kind) for p in parts], dtype=np.int64),
-                 list(entities), requires, tuple(rule_names))
+                 list(entities), requires, tuple(rule_names), ent_type=ent_type,
+                 x_key=[_named_by(p) for p in parts])
+
+
+def _named_by(p: S.Sym) -> str:
+    """The meaning (phrase_meaning) that names an objective, a turn or a rule."""
+    if p.kind == S.OBJECTIVE:
+        return f"o:{p.a}"
+    if p.kind == S.TURN:
+        return f"d:{p.a}"
+    if p.kind == "rule":
+        cat, name = p.a.split(":")
+        return {"T": f"t:{name}", "R": f"r:{name}", "O": f"o:{name}"}.get(cat, "d:any" if name == "turn" else "")
+    return ""
 
 
 def _kind_feats(p: S.Sym) -> list[str]:
@@ -307,6 +415,7 @@ def behaviour_space(ctx: MapContext, gindex: FeatureIndex) -> Space:
     for (i, k, j), h in relation_cache.items():
         holds[i, k, j] = h
     space.holds = holds
+    space.ent_dist = np.array([distance_from_chair(o, ctx.chair) for o in objs] + [np.inf])
     return space
 
 
@@ -322,7 +431,8 @@ def child_columns(space: Space, gindex: FeatureIndex) -> dict:
     kinds = sorted({p.kind for p in space.parts})
     out = {}
     for cf in CHILD_FEATURES:
-        per_kind = np.array([gindex.get(f"k={k}&child={cf}") if _applies(k, cf) else None for k in kinds],
+        name = KIND_INDEPENDENT.get(cf)
+        per_kind = np.array([gindex.get(name or f"k={k}&child={cf}") if _applies(k, cf) else None for k in kinds],
                             dtype=object)
         col = np.array([-1 if v is None else v for v in per_kind], dtype=np.int64)
         out[cf] = col[space.kind_id]
@@ -330,12 +440,16 @@ def child_columns(space: Space, gindex: FeatureIndex) -> dict:
 
 
 def _applies(kind: str, cf: str) -> bool:
-    if cf == "eq":
+    if cf in ("eq", "eq_any"):
         return True
+    if cf == "x_named":
+        return kind in ("rule", S.TURN, S.OBJECTIVE)
     if kind in ("rule", S.TURN, S.STOP, S.OBJECTIVE):
         return False
-    if cf in ("b_obj", "rb_sub"):
+    if cf in ("b_obj", "rb_sub", "b_named"):
         return kind in (S.TREL, S.CON)
+    if cf == "r_named":
+        return kind in (S.SUB, S.TREL, S.CON, S.NAVSUB)
     if cf == "a_fits":
         return kind in (S.OBJ, S.NAV, S.TRAV)
     return True

@@ -21,6 +21,7 @@ class Row:
     language: list          # language feature names of the phrase
     children: frozenset     # the children's groundings
     gold: frozenset         # the phrase's groundings
+    named: frozenset = frozenset()   # what the phrase's own words name (features.phrase_meaning)
 
 
 class FactorModel:
@@ -39,14 +40,14 @@ class FactorModel:
             self._cols[key] = (space, child_columns(space, self.gindex))
         return self._cols[key][1]
 
-    def logits(self, lang_ix, space: Space, children, subset=None) -> np.ndarray:
+    def logits(self, lang_ix, space: Space, children, subset=None, named=frozenset()) -> np.ndarray:
         """Scores of every symbol of space, or only of the indexes in subset
         (HDCG: the other symbols are not evaluated at all)."""
         a = np.append(self.W[lang_ix].sum(axis=0), 0.0)     # (nG + 1,): last is "no feature"
         feat = space.feature_table(len(self.gindex))
         rows = feat if subset is None else feat[subset]
         s = a[rows].sum(axis=1)
-        pos, cols = space.child_entries(children, self.columns(space), subset)
+        pos, cols = space.child_entries(children, self.columns(space), subset, named)
         if len(pos):
             np.add.at(s, pos, a[cols])
         return s
@@ -69,9 +70,9 @@ class FactorModel:
             # identical phrases ("the hall" -> hallway) are one weighted row
             counts = {}
             for r in rows:
-                key = (tuple(sorted(set(r.language))), r.children, r.gold)
+                key = (tuple(sorted(set(r.language))), r.children, r.gold, r.named)
                 counts[key] = counts.get(key, 0) + 1
-            rows = [Row(list(k[0]), k[1], k[2]) for k in counts]
+            rows = [Row(list(k[0]), *k[1:]) for k in counts]
             prepared.append((space, rows, cols, np.array(list(counts.values()), dtype=np.float32)))
         nL, nG = len(lindex), len(gindex)
         lindex.frozen = gindex.frozen = True
@@ -85,7 +86,7 @@ class FactorModel:
             ci, cs, cc = [], [], []
             Y = np.zeros((len(rows), len(space)), dtype=bool)
             for i, r in enumerate(rows):
-                srow, scol = space.child_entries(r.children, cols)
+                srow, scol = space.child_entries(r.children, cols, named=r.named)
                 ci.append(np.full(len(srow), i))
                 cs.append(srow)
                 cc.append(scol)

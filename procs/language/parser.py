@@ -1,6 +1,17 @@
 """Probabilistic CKY parsing with a grammar estimated from the corpus trees.
 
-Trees are right-binarised (tree.binarize); rule probabilities are relative
+Before counting, the trees are annotated as in Klein and Manning's
+unlexicalised parser ("Accurate Unlexicalized Parsing", 2003): a noun
+phrase carries its parent's label (NP^PP=rel), prepositions are split by word
+by what they name (IN=rel "past", RB=rel "down", IN=of, RB=obj "quickly",
+RB=dir "left"), and a PP or ADVP carries its head's split (PP=rel, ADVP=obj). So "the kitchen" after "past" learns that it takes no
+modifier while after "to" it does, and "quickly" attaches to the verb while
+"down the hall" may modify a noun: the plain PCFG cannot tell these apart
+(PP attachment). Annotations are removed from the parses it returns. The
+annotated grammar is sparser: a sentence it cannot parse whole is parsed by
+the plain grammar of the same trees (back-off) before a partial parse.
+Trees are then right-binarised (tree.binarize), the annotated ones with
+the previous sibling in the intermediate labels; rule probabilities are relative
 frequencies P(A -> B C | A), P(A -> B | A) with unary closure, and the
 lexicon gives log P(word | tag). Viterbi over the chart gives the best tree
 rooted at S. When no S spans the sentence, the best partial parse covers it
@@ -15,9 +26,54 @@ import numpy as np
 
 from .lexicon import Lexicon
 from .tree import Tree, binarize, debinarize
+from .words import DIRECTIONS, OBJECTIVE_WORDS, RELATION_PHRASES
 
 NEG = -1e18
 PIECE_PENALTY = 8.0      # log-prob cost of one more fragment in a partial parse
+
+
+HEADED = ("PP", "ADVP")
+_OF_PHRASES = [p.split() for ps in RELATION_PHRASES.values() for p in ps if p.endswith(" of")]
+# words that begin a relation by themselves ("past", "down", "next" to),
+# not the words of "the end of", "to the left of", "in front of"
+RELATION_HEADS = frozenset(p.split()[0] for ps in RELATION_PHRASES.values() for p in ps
+                           if not p.endswith(" of")) - {p[0] for p in _OF_PHRASES}
+_OBJECTIVE_WORDS = frozenset(w for ws in OBJECTIVE_WORDS.values() for w in ws)
+
+
+def split_tag(tag: str, word: str) -> str:
+    """The annotated part of speech of a word (IN=rel, IN=of, RB=obj, NN)."""
+    if tag in ("IN", "TO", "RB", "JJ"):
+        if tag == "RB" and word in DIRECTIONS:
+            return "RB=dir"
+        if tag == "RB" and word in _OBJECTIVE_WORDS:
+            return "RB=obj"
+        if word in RELATION_HEADS:
+            return f"{tag}=rel"
+        if word == "of":
+            return "IN=of"
+    return tag
+
+
+def annotate(tree: Tree, parent: str = "") -> Tree:
+    """Parent-annotated, head-split labels (module docstring)."""
+    if tree.is_preterminal:
+        return Tree(split_tag(tree.label, tree.children[0]), list(tree.children))
+    label = tree.label
+    first = tree.children[0]
+    if label in HEADED and first.is_preterminal:
+        head = split_tag(first.label, first.children[0])
+        if "=" in head:
+            label += "=" + head.split("=", 1)[1]
+    kids = [annotate(c, label) for c in tree.children]
+    return Tree(label + ("^" + parent if parent and label == "NP" else ""), kids)
+
+
+def strip_annotation(tree: Tree) -> Tree:
+    label = tree.label.split("^", 1)[0].split("=", 1)[0]
+    if tree.is_preterminal:
+        return Tree(label, list(tree.children))
+    return Tree(label, [strip_annotation(c) for c in tree.children])
 
 
 @dataclass
@@ -29,11 +85,13 @@ class Parse:
 
 
 class Grammar:
-    def __init__(self, trees):
+    def __init__(self, trees, annotated: bool = True):
+        trees = list(trees)
         bin_counts, un_counts, lhs = Counter(), Counter(), Counter()
         tagged = []
         for t in trees:
-            b = binarize(t.without_groundings())
+            t = t.without_groundings()
+            b = binarize(annotate(t), sibling=True) if annotated else binarize(t)
             self._count(b, bin_counts, un_counts, lhs, tagged)
         labels = sorted({a for a, *_ in bin_counts} | {x for r in bin_counts for x in r}
                         | {x for r in un_counts for x in r} | {t for _, t in tagged})
@@ -53,6 +111,7 @@ class Grammar:
         self.uP = np.array([math.log(n / lhs[a]) for (a, _), n in urules])
         self.is_phrase = np.array([not (l in self.lexicon.tag_count) and not l.startswith("@") for l in labels])
         self.root = ix.get("S", 0)
+        self.backoff = Grammar(trees, annotated=False) if annotated else None
 
     def _count(self, t, bins, uns, lhs, tagged):
         if t.is_preterminal:
@@ -68,6 +127,15 @@ class Grammar:
 
     # ------------------------------------------------------------ parsing
     def parse(self, words: list[str]) -> Parse:
+        p = self._parse(words)
+        if not p.complete and self.backoff is not None:
+            plain = self.backoff.parse(words)
+            if plain.complete:
+                return plain
+        p.tree = strip_annotation(p.tree)
+        return p
+
+    def _parse(self, words: list[str]) -> Parse:
         n, N = len(words), len(self.labels)
         score = np.full((n + 1, n + 1, N), NEG)
         # backpointers: kind 1 lexical, 2 binary (rule, split), 3 unary (rule)
@@ -80,7 +148,6 @@ class Grammar:
                     score[i, i + 1, self.index[tag]] = lp
                     kind[i, i + 1, self.index[tag]] = 1
             self._unary(score, kind, ptr, i, i + 1)
-        order_cache = None
         for length in range(2, n + 1):
             for i in range(0, n - length + 1):
                 j = i + length
@@ -88,8 +155,6 @@ class Grammar:
                 cand = score[i, ks][:, self.bB] + score[ks, j][:, self.bC] + self.bP   # (K, R)
                 kbest = cand.argmax(axis=0)
                 v = cand[kbest, np.arange(len(self.bP))]
-                if order_cache is None:
-                    order_cache = True
                 idx = np.lexsort((-v, self.bA))
                 parents, first = np.unique(self.bA[idx], return_index=True)
                 best_rule = idx[first]

@@ -145,15 +145,19 @@ def parse_tree(text: str) -> Tree:
     return tree
 
 
-def binarize(tree: Tree) -> Tree:
+def binarize(tree: Tree, sibling: bool = False) -> Tree:
     """Right-factored binarisation: (A B C D) -> (A B (@A C D)). Unary phrases
-    stay unary; preterminals stay."""
+    stay unary; preterminals stay. sibling: the @ nodes also name the child
+    before them, (A B (@A>B C D)) (first-order horizontal Markovisation), so
+    "(VP VB NP , VP)" is not assembled from the tail of "(VP VP , VP)"."""
     if tree.is_preterminal:
         return Tree(tree.label, list(tree.children))
-    kids = [binarize(c) for c in tree.children]
+    kids = [binarize(c, sibling) for c in tree.children]
     label = tree.label
     while len(kids) > 2:
         inner_label = BIN_PREFIX + label.lstrip(BIN_PREFIX)
+        if sibling:
+            inner_label += ">" + kids[-3].label
         kids = kids[:-2] + [Tree(inner_label, kids[-2:])]
     return Tree(tree.label, kids)
 
