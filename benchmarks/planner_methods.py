@@ -74,7 +74,8 @@ def main(argv=None):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.boxplot([[r["distance_m"] for r in runs if r["method"] == m] for m in args.methods], labels=args.methods)
+    ax.boxplot([[r["distance_m"] for r in runs if r["method"] == m] for m in args.methods])
+    ax.set_xticks(range(1, len(args.methods) + 1), args.methods)     # boxplot's labels= is gone in matplotlib 3.11
     ax.axhline(runs[0]["shortest_m"], color="0.6", ls="--", lw=1, label="shortest path")
     ax.set_ylabel("distance driven (m)")
     ax.set_title(f"{direction.text} ({world.name}, {args.seeds} seeds)", fontsize=9)
