@@ -5,8 +5,10 @@ VENV := .venv
 setup:
 	./deploy/setup.sh
 
+# The main job on the default world. known_map until the learned language
+# policy reaches the kitchen (procs/planner/model/README.md).
 demo: setup
-	$(VENV)/bin/chair demo
+	$(VENV)/bin/chair sim "go to the kitchen that is down the hallway" --method known_map
 
 test: setup
 	$(VENV)/bin/python -m pytest
