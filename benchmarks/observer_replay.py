@@ -121,6 +121,7 @@ def main() -> int:
         right += round(res["region_accuracy"] * res["region_steps"])
         print(json.dumps({"world": res["world"], "region_steps": res["region_steps"],
                           "region_accuracy": round(res["region_accuracy"], 4),
+                          "region_accuracy_strict": round(res["region_accuracy_strict"], 4),
                           "unknowable_steps": res["unknowable_steps"],
                           "unknowable_said_unknown": res["unknowable_steps_said_unknown"],
                           "transitions": res["transitions"], "missed": res["transitions_missed"],
