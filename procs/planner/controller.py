@@ -108,9 +108,6 @@ class ObstacleMemory:
 
     def __init__(self, keep_s: float = 2.0, radius_m: float = 2.0, cell_m: float = 0.05):
         self.keep_s, self.radius_m, self.cell_m = keep_s, radius_m, cell_m
-        self.clear()
-
-    def clear(self) -> None:
         self.xy, self.stamp = np.zeros((0, 2)), np.zeros(0)
 
     def add(self, points_body: np.ndarray, pose, now_s: float) -> None:

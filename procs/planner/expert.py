@@ -7,9 +7,11 @@ min_progress_m nearer the goal (by the true cost-to-go) when any does. Near
 the goal the actions on the mapper's grid may all be poor (the room beyond
 a door is still unknown, its only action a long one to a frontier): the
 least total alone then picks a short step back, from whose end it picks a
-step in again, and the chair rocks in the doorway. For an intermediate step of a multi-step behaviour
-(`navigate(type:hallway)` then `navigate(type:kitchen)`) the step's target is
-the first region of the route with the step's type, and it stops there.
+step in again, and the chair rocks in the doorway.
+
+For an intermediate step of a multi-step behaviour (`navigate(type:hallway)`
+then `navigate(type:kitchen)`) the step's target is the first region of the
+route with the step's type, and it stops there.
 The expert stops when the chair is at its target.
 """
 import numpy as np

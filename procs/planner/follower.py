@@ -85,6 +85,7 @@ class Follower:
         self.pose = None
         self.obstacles = np.zeros((0, 2))
         self.memory = ObstacleMemory()
+        self._far = {}              # scanner -> its latest scan's points beyond the memory's radius
         self.reset()
 
     # -- inputs ------------------------------------------------------------------
@@ -121,14 +122,16 @@ class Follower:
             self.distance_m += float(np.hypot(x - self.pose[0], y - self.pose[1]))
         self.pose = np.array([x, y, yaw], float)
 
-    def set_obstacles(self, points_body: np.ndarray, now_s: float) -> None:
-        """The latest scans' points (body frame), with what the LIDARs saw
-        near the chair in the last seconds (ObstacleMemory: its blind flanks)."""
+    def set_obstacles(self, scanner: str, points_body: np.ndarray, now_s: float) -> None:
+        """One scanner's latest scan (body frame). The obstacles are every
+        scanner's latest points beyond the memory's radius and what the
+        LIDARs saw within it in the last seconds (ObstacleMemory: the
+        chair's blind flanks), the latest scans included."""
         if self.pose is None:
-            self.obstacles = points_body
             return
         self.memory.add(points_body, self.pose, now_s)
-        self.obstacles = np.concatenate([points_body, self.memory.body_points(self.pose)])
+        self._far[scanner] = points_body[np.hypot(points_body[:, 0], points_body[:, 1]) >= self.memory.radius_m]
+        self.obstacles = np.concatenate([*self._far.values(), self.memory.body_points(self.pose)])
 
     def command(self, command_id: str, behaviour: Behaviour, now_s: float) -> None:
         """A new command replaces the old one."""

@@ -36,7 +36,6 @@ class Planner(Process):
         self.follower = Follower(method, policy, params, ControlParams.from_chair_spec(spec),
                                  on_decision=on_decision)
         self.lidar_mounts = {ch: spec["lidars"][ch] for ch in channels.LIDARS if ch in spec["lidars"]}
-        self._scans = {}
         self._reported = None
         self.subscribe(channels.SEMANTIC_MAP, self.on_map)
         self.subscribe(channels.OCCUPANCY_GRID, self.on_grid)
@@ -93,8 +92,8 @@ class Planner(Process):
     def on_lidar(self, channel, msg):
         m = self.lidar_mounts.get(channel)
         mount = msg.mount if any(msg.mount) else (m["x"], m["y"], np.radians(m["yaw"]))
-        self._scans[channel] = lidar_points(msg.ranges, msg.rad0, msg.radstep, mount)
-        self.follower.set_obstacles(np.concatenate(list(self._scans.values())), self.clock.now())
+        self.follower.set_obstacles(channel, lidar_points(msg.ranges, msg.rad0, msg.radstep, mount),
+                                    self.clock.now())
 
     # -- timers ---------------------------------------------------------------------
     def tick(self):
