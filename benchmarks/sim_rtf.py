@@ -25,7 +25,10 @@ Printed per level (the median of --repeat runs, each from a fresh composition):
 Targets (issue 4, this 2-core machine): full >= 3x, fast >= 30x, kinematic >= 200x.
 The benchmark's own driver (the heading controller publishing DRIVE_CMD at
 20 Hz) runs outside the composition's loop and is in none of the figures
-but wall time.
+but wall time. Only the CAN driver's callbacks are timed (all of them with
+--breakdown): reading the thread's CPU clock is a system call, 6 us here,
+and timing every callback of the simulator added 10 % to its figure at
+kinematic.
 """
 import argparse
 import os
@@ -43,6 +46,7 @@ from procs.runtime import Composition  # noqa: E402
 from procs.runtime.bus import Bus  # noqa: E402
 from sim.compose import add_simulated_chair, follow_waypoints  # noqa: E402
 from sim.floorgrid import shortest_path  # noqa: E402
+from sim.simulator import Simulator  # noqa: E402
 from sim.world import load_world  # noqa: E402
 
 TARGETS = {"full": 3.0, "fast": 30.0, "kinematic": 200.0}
@@ -88,11 +92,14 @@ class CallbackTimer:
                 self.by_callback[name, what] = self.by_callback.get((name, what), 0.0) + dt
         return timed
 
-    def patch(self):
+    def patch(self, skip=()):
+        """Time the handlers of every bus but those named in skip."""
         timer = self
 
         def subscribe(bus, channel, handler, msg_type=None):
-            return timer._subscribe(bus, channel, timer._timed(bus.name, channel, handler), msg_type)
+            if bus.name not in skip:
+                handler = timer._timed(bus.name, channel, handler)
+            return timer._subscribe(bus, channel, handler, msg_type)
         Bus.subscribe = subscribe
 
     def unpatch(self):
@@ -103,17 +110,19 @@ class CallbackTimer:
             t.fn = self._timed(proc.bus.name, f"timer {t.name}", t.fn)
 
 
-def run(world, fidelity, seconds, renderer, **sim_kwargs):
-    """One drive: (wall s, CPU s of the loop, CPU s of the loop less the CAN driver, counts)."""
+def run(world, fidelity, seconds, renderer, breakdown=False, **sim_kwargs):
+    """One drive: (wall s, CPU s of the loop, CPU s of the loop less the CAN driver, counts, ...).
+    The simulator's callbacks are timed only with breakdown."""
     start, goals = route(world)
     timer = CallbackTimer()
-    timer.patch()
+    timer.patch(skip=() if breakdown else (Simulator.name,))
     try:
         with Composition() as comp:
             sim = add_simulated_chair(comp, world, fidelity=fidelity, renderer=renderer, start_pose=start,
                                       **sim_kwargs)
             for proc in comp.processes:
-                timer.wrap_timers(proc)
+                if breakdown or proc is not sim:
+                    timer.wrap_timers(proc)
             others = [p.bus.name for p in comp.processes if p is not sim]
             loop_cpu = [0.0]
 
@@ -156,7 +165,7 @@ def main(argv=None) -> int:
     print(f"{'fidelity':<10} {'sim s / CPU s':>14} {'(composition)':>14} {'sim s / wall s':>15} {'target':>7} "
           f"{'load':>5}  simulator's output")
     for fid in args.fidelity:
-        runs = [run(world, fid, args.seconds, args.renderer, **lidar) for _ in range(args.repeat)]
+        runs = [run(world, fid, args.seconds, args.renderer, args.breakdown, **lidar) for _ in range(args.repeat)]
         wall, cpu, sim_cpu = (statistics.median(r[k] for r in runs) for k in range(3))
         c = runs[-1][3]
         out = f"{c['scans']} scans, {c['frames']} frames, {c['tag_sets']} tag sets, {c['physics_steps']} physics " \
