@@ -9,10 +9,13 @@ range means no return).
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+
+from chairlcm import planar_lidar_t
 
 RANGE_NOISE_M = 0.01   # "centimetre noise" (issue 4); a typical 30 m scanner's 1-sigma
 
@@ -54,12 +57,20 @@ def scan(lidar: Lidar, caster, chair_pose, rng: np.random.Generator,
          noise_m: float = RANGE_NOISE_M) -> np.ndarray:
     """(n,) float32 ranges of one scan from the chair at its true pose."""
     origin, heading = lidar.origin(chair_pose)
-    r = caster.cast(origin, heading + lidar.rad0, lidar.step, lidar.n, lidar.max_range)
-    # a few whole-array ufuncs: at the chair's 80 scans per second their count is what costs
-    out = rng.standard_normal(lidar.n, dtype=np.float32)      # float32 draws: half the time of float64
-    out *= noise_m
-    out += r                                                 # misses stay inf
-    np.minimum(out, lidar.max_range, out=out)
-    np.maximum(out, 0.0, out=out)
-    out[r == np.inf] = lidar.max_range + 1.0
-    return out
+    # the noise and clamps in the caster's C call: as numpy ufuncs they took twice the cast
+    return caster.noisy_scan(origin, heading + lidar.rad0, lidar.step, lidar.n, lidar.max_range,
+                             rng.standard_normal(lidar.n, dtype=np.float32), noise_m)
+
+
+_SCAN_HEAD = struct.Struct(">8sqi")
+_SCAN_TAIL = struct.Struct(">iff3d")
+
+
+def encode_scan(utime: int, ranges: np.ndarray, lidar: Lidar) -> bytes:
+    """planar_lidar_t of a scan (no intensities, the lidar's rad0, radstep and
+    mount), encoded byte for byte as lcm-gen's encode() does (test) but with
+    the ranges packed by numpy: struct.pack of 1081 Python floats, after
+    tolist(), cost more than the cast."""
+    return b"".join((_SCAN_HEAD.pack(planar_lidar_t._get_packed_fingerprint(), utime, len(ranges)),
+                     ranges.astype(">f4").tobytes(),
+                     _SCAN_TAIL.pack(0, lidar.rad0, lidar.step, lidar.x, lidar.y, lidar.yaw)))

@@ -93,6 +93,29 @@ void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle
     }
 }
 
+/* A scan as the LIDAR reports it (sim/lidar.py): cast_beams, then per beam
+   float32(float32(noise_i * noise_m) + r_i) clamped to [0, max_range], and
+   max_range + 1 where nothing was hit, in exactly the float32 and float64
+   steps numpy's whole-array version took (so the same draws give the same
+   bytes). range and hit are the caller's scratch of n. */
+void noisy_scan(const double *seg, int64_t m, double ox, double oy, double angle0,
+                const double *key, const double *cu, const double *su, int64_t n,
+                double max_range, const float *noise, float noise_m, double *range, int32_t *hit, float *out)
+{
+    cast_beams(seg, m, ox, oy, angle0, key, cu, su, n, max_range, range, hit);
+    const float hi = (float)max_range, miss = (float)(max_range + 1.0);
+    for (int64_t i = 0; i < n; i++) {
+        if (range[i] == INFINITY) {
+            out[i] = miss;
+            continue;
+        }
+        const float scaled = noise[i] * noise_m;
+        float o = (float)((double)scaled + range[i]);
+        o = o <= hi ? o : hi;                    /* np.minimum, np.maximum: the first on a tie */
+        out[i] = o >= 0.0f ? o : 0.0f;
+    }
+}
+
 /* 1 when the open segment p q', q' = q moved margin towards p, crosses a
    segment (strictly inside p q', anywhere on the segment), else 0. */
 int sight_line_blocked(const double *seg, int64_t m, double px, double py, double qx, double qy, double margin)

@@ -34,6 +34,8 @@ def _native():
     lib = load_library(SOURCE)
     lib.cast_beams.restype = None
     lib.cast_beams.argtypes = [_P, _I64, _F64, _F64, _F64, _P, _P, _P, _I64, _F64, _P, _P]
+    lib.noisy_scan.restype = None
+    lib.noisy_scan.argtypes = [_P, _I64, _F64, _F64, _F64, _P, _P, _P, _I64, _F64, _P, ctypes.c_float, _P, _P, _P]
     lib.pseudo_angles.restype = None
     lib.pseudo_angles.argtypes = [_P, _P, _I64, _P]
     lib.sight_blocked.restype = None
@@ -70,6 +72,9 @@ class _Beams:
         self.key = np.empty(self.n)
         lib.pseudo_angles(self.cos.ctypes.data, self.sin.ctypes.data, self.n, self.key.ctypes.data)
         self.pointers = (self.key.ctypes.data, self.cos.ctypes.data, self.sin.ctypes.data)
+        # noisy_scan's scratch: its ranges and hits are not returned
+        self._range, self._hit = np.empty(self.n), np.empty(self.n, np.int32)
+        self.scratch = (self._range.ctypes.data, self._hit.ctypes.data)
 
 
 class SegmentCaster:
@@ -90,11 +95,27 @@ class SegmentCaster:
         """Range of each beam i at world angle rad0 + i * radstep (radstep > 0);
         inf where nothing is hit within max_range. With return_index, also
         the index of the segment each beam hits (-1 for none)."""
+        return self._cast(origin, rad0, self._fan(radstep, n), max_range, return_index)
+
+    def noisy_scan(self, origin, rad0: float, radstep: float, n: int, max_range: float, noise: np.ndarray,
+                   noise_m: float) -> np.ndarray:
+        """(n,) float32 ranges of cast() with noise (n,) float32 times noise_m
+        added, clamped to [0, max_range], and max_range + 1 where nothing is
+        hit: sim/lidar.py's scan in one C call."""
+        fan = self._fan(radstep, n)
+        noise = np.ascontiguousarray(noise, np.float32)
+        out = np.empty(n, np.float32)
+        self._lib.noisy_scan(self._seg_ptr, len(self._seg), float(origin[0]), float(origin[1]), float(rad0),
+                             *fan.pointers, n, float(max_range), noise.ctypes.data, noise_m, *fan.scratch,
+                             out.ctypes.data)
+        return out
+
+    def _fan(self, radstep, n) -> _Beams:
         key = (float(radstep), int(n))
         fan = self._fans.get(key)
         if fan is None:
             fan = self._fans[key] = _Beams(radstep * np.arange(n), self._lib)
-        return self._cast(origin, rad0, fan, max_range, return_index)
+        return fan
 
     def cast_angles(self, origin, angles: np.ndarray, max_range: float, return_index: bool = False):
         """cast() for any ascending beam angles spanning less than a full turn."""

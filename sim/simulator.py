@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from chairlcm import planar_lidar_t, tag_detection_list_t
+from chairlcm import tag_detection_list_t
 
 from drivers.can_motor import protocol
 from drivers.can_motor.driver import pose_message
@@ -43,7 +43,7 @@ from procs.observer.images import gray_image_msg
 from procs.runtime import Process
 
 from .cameras import cameras_from_spec
-from .lidar import lidars_from_spec, scan
+from .lidar import encode_scan, lidars_from_spec, scan
 from .raycast2d import SegmentCaster, solid_outlines
 from .scene import tag_quad_centre
 from .tag_model import CameraRig, TagArray, TagModelParams, WorldTag, detect
@@ -58,6 +58,19 @@ KINEMATIC_LIDAR = (10.0, 1.0)
 KINEMATIC_HZ = 50.0
 CONTACT_HZ = 20.0          # wall-contact checks per second (a collision is counted once per touch)
 TAG_SET_HZ = 10.0
+
+
+class Encoded:
+    """A message already encoded, published as such (Bus.publish asks the
+    message for encode()): for the messages the simulator packs itself,
+    byte for byte as their lcm-gen classes would."""
+    __slots__ = ("data",)
+
+    def __init__(self, data: bytes):
+        self.data = data
+
+    def encode(self) -> bytes:
+        return self.data
 
 
 def world_or_exit(name) -> World:
@@ -254,16 +267,9 @@ class Simulator(Process):
         self.publish(channels.SIM_GROUND_TRUTH, pose_message(self.clock.now_us(), *pose, v, omega))
 
     def publish_scan(self, lidar) -> None:
-        msg = planar_lidar_t()
-        msg.utime = self.clock.now_us()
         ranges = scan(lidar, self.lidar_casters[lidar.channel], self.true_pose(), self.rng_lidar)
-        msg.nranges = len(ranges)
-        msg.ranges = ranges.tolist()
-        msg.nintensities, msg.intensities = 0, []
-        msg.rad0, msg.radstep = float(lidar.rad0), float(lidar.step)
-        msg.mount = [lidar.x, lidar.y, float(lidar.yaw)]
         self.counts["scans"] += 1
-        self.publish(lidar.channel, msg)
+        self.publish(lidar.channel, Encoded(encode_scan(self.clock.now_us(), ranges, lidar)))
 
     def publish_images(self) -> None:
         utime = self.clock.now_us()

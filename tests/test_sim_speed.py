@@ -3,8 +3,11 @@ the 2D caster (C, with its culls) against every beam crossed with every
 segment, its sight-line test against every segment, the floor
 grid's one-point distance against the array one (and the slope bound the
 kinematic chair relies on), and the kinematic chair's bounded collision
-checks against evaluating the footprint at every step."""
+checks against evaluating the footprint at every step; a published scan
+(noise and clamps in C, ranges packed by numpy) against numpy's
+whole-array definition and lcm-gen's encoding, bit for bit."""
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -13,7 +16,8 @@ from procs.chairspec import load_chair_spec
 from procs.geometry import points_in_polygon
 from sim.floorgrid import build_grid
 from sim.kinematic import LIPSCHITZ, KinematicChair
-from sim.lidar import lidars_from_spec
+from chairlcm import planar_lidar_t
+from sim.lidar import encode_scan, lidars_from_spec, scan
 from sim.raycast2d import SegmentCaster, solid_outlines
 from sim.world import load_world
 
@@ -198,3 +202,45 @@ def test_scalar_rodrigues_equals_scipys_rotation_vector():
     rng = np.random.default_rng(6)
     for w in [*rng.normal(0.0, 0.3, (20, 3)), np.zeros(3), np.array([1e-13, 0, 0])]:
         np.testing.assert_allclose(_small_rotation(w), Rotation.from_rotvec(w).as_matrix(), atol=1e-12)
+
+
+def plain_scan(lidar, caster, pose, rng, noise_m):
+    """A scan by its definition: the cast plus float32 noise, clamped, max_range + 1 for no return."""
+    origin, heading = lidar.origin(pose)
+    r = caster.cast(origin, heading + lidar.rad0, lidar.step, lidar.n, lidar.max_range)
+    out = rng.standard_normal(lidar.n, dtype=np.float32)
+    out *= noise_m
+    out += r
+    np.minimum(out, lidar.max_range, out=out)
+    np.maximum(out, 0.0, out=out)
+    out[r == np.inf] = lidar.max_range + 1.0
+    return out
+
+
+def test_published_scans_are_their_definition_bit_for_bit():
+    """Open doorways (misses past 6 m), ranges near zero (1 m noise clamps
+    at 0) and near max_range (clamped there), at the chair's and kinematic's
+    beam counts; then the bytes against planar_lidar_t.encode."""
+    office = load_world("paper_office")
+    rng = np.random.default_rng(3)
+    misses = zeros = tops = 0
+    for lidar in lidars_from_spec(SPEC):
+        for step in (lidar.step, math.radians(1.0)):
+            short = replace(lidar, step=step, max_range=6.0)
+            caster = SegmentCaster(solid_outlines(office, lidar.z))
+            for pose in inside_points(office, 8, rng):
+                pose = (*pose, rng.uniform(-math.pi, math.pi))
+                for noise_m in (0.01, 1.0):
+                    seed = int(rng.integers(1 << 30))
+                    mine = scan(short, caster, pose, np.random.default_rng(seed), noise_m)
+                    plain = plain_scan(short, caster, pose, np.random.default_rng(seed), noise_m)
+                    assert mine.dtype == np.float32 and mine.tobytes() == plain.tobytes()
+                    misses += int(np.sum(plain == np.float32(7.0)))
+                    zeros += int(np.sum(plain == 0.0))
+                    tops += int(np.sum(plain == np.float32(6.0)))
+                    msg = planar_lidar_t()
+                    msg.utime, msg.nranges, msg.ranges = seed, len(plain), plain.tolist()
+                    msg.rad0, msg.radstep = float(short.rad0), float(short.step)
+                    msg.mount = [short.x, short.y, float(short.yaw)]
+                    assert encode_scan(seed, mine, short) == msg.encode()
+    assert misses > 0 and zeros > 0 and tops > 0
