@@ -8,15 +8,18 @@
         comp.run_for(60.0)
 
 At full and fast it adds the Simulator and the CAN motor driver
-(drivers.can_motor) joined by a python-can `virtual` bus private to this
-composition, so POSE and MOTOR_STATUS come from the driver as on the chair;
-at kinematic only the Simulator (which then publishes POSE itself).
+(drivers.can_motor) joined by a CAN bus private to this composition
+(CompositionCanBus), so POSE and MOTOR_STATUS come from the driver as on
+the chair; at kinematic only the Simulator (which then publishes POSE itself).
 """
 from __future__ import annotations
 
+import collections
 import itertools
 import math
 import os
+
+import can
 
 from procs.geometry import wrap_angle
 
@@ -25,16 +28,53 @@ from .simulator import Simulator
 _channels = itertools.count()
 
 
+class CompositionCanBus(can.BusABC):
+    """One end of a CAN bus inside one composition's thread: a frame sent
+    reaches every other end of the same link, in the order sent, as on
+    python-can's `virtual` bus, but as one shallow copy per receiver (the
+    virtual bus deep-copies every frame, 80 us of the 300 us the simulator's
+    motor controller took per 100 Hz step here). recv() never waits: in a
+    single thread nothing arrives while it would wait."""
+
+    def __init__(self, link: list, channel: str, **kwargs):
+        self._link = link
+        self._queue = collections.deque()
+        self.channel_id = channel
+        self.channel_info = f"composition bus {channel}"
+        link.append(self)
+        super().__init__(channel=channel, **kwargs)
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        for end in self._link:
+            if end is not self:
+                end._queue.append(can.Message(
+                    timestamp=msg.timestamp, arbitration_id=msg.arbitration_id, is_extended_id=msg.is_extended_id,
+                    is_remote_frame=msg.is_remote_frame, is_error_frame=msg.is_error_frame, channel=self.channel_id,
+                    dlc=msg.dlc, data=bytearray(msg.data), is_fd=msg.is_fd, is_rx=True, bitrate_switch=msg.bitrate_switch,
+                    error_state_indicator=msg.error_state_indicator, check=False))
+
+    def recv(self, timeout: float | None = None) -> can.Message | None:
+        while self._queue:
+            msg = self._queue.popleft()
+            if self._matches_filters(msg):
+                return msg
+        return None
+
+    def shutdown(self) -> None:
+        if self in self._link:
+            self._link.remove(self)
+        super().shutdown()
+
+
 def add_simulated_chair(comp, world, fidelity: str = "fast", seed: int = 0, **sim_kwargs) -> Simulator:
     """Add the simulator (and at full/fast the CAN motor driver) to comp; returns the Simulator."""
     if fidelity == "kinematic":
         return comp.add(Simulator, world, fidelity=fidelity, seed=seed, **sim_kwargs)
-    import can
     from drivers.can_motor.driver import CanMotorDriver
-    channel = f"chair-sim-{os.getpid()}-{next(_channels)}"
-    sim = comp.add(Simulator, world, fidelity=fidelity, seed=seed,
-                   can_bus=can.Bus(interface="virtual", channel=channel), **sim_kwargs)
-    comp.add(CanMotorDriver, can.Bus(interface="virtual", channel=channel))
+    channel, link = f"chair-sim-{os.getpid()}-{next(_channels)}", []
+    sim = comp.add(Simulator, world, fidelity=fidelity, seed=seed, can_bus=CompositionCanBus(link, channel),
+                   **sim_kwargs)
+    comp.add(CanMotorDriver, CompositionCanBus(link, channel))
     return sim
 
 

@@ -5,15 +5,18 @@ grid's one-point distance against the array one (and the slope bound the
 kinematic chair relies on), and the kinematic chair's bounded collision
 checks against evaluating the footprint at every step; a published scan
 (noise and clamps in C, ranges packed by numpy) against numpy's
-whole-array definition and lcm-gen's encoding, bit for bit."""
+whole-array definition and lcm-gen's encoding, bit for bit; the
+composition's CAN bus against python-can's virtual bus."""
 import math
 from dataclasses import replace
 
+import can
 import numpy as np
 import pytest
 
 from procs.chairspec import load_chair_spec
 from procs.geometry import points_in_polygon
+from sim.compose import CompositionCanBus
 from sim.floorgrid import build_grid
 from sim.kinematic import LIPSCHITZ, KinematicChair
 from chairlcm import planar_lidar_t
@@ -244,3 +247,41 @@ def test_published_scans_are_their_definition_bit_for_bit():
                     msg.mount = [short.x, short.y, float(short.yaw)]
                     assert encode_scan(seed, mine, short) == msg.encode()
     assert misses > 0 and zeros > 0 and tops > 0
+
+
+def test_composition_can_bus_delivers_as_python_cans_virtual_bus():
+    """Three ends each, random frames sent from random ends and read at
+    random times: every end reads the same frames in the same order from
+    both buses (never its own), each a copy the sender's later changes do not reach."""
+    rng = np.random.default_rng(11)
+    link = []
+    ours = [CompositionCanBus(link, "test") for _ in range(3)]
+    theirs = [can.Bus(interface="virtual", channel=f"test-speed-{id(link)}") for _ in range(3)]
+    got = {id(b): [] for b in ours + theirs}
+
+    def frame(m):
+        return (m.arbitration_id, bytes(m.data), m.is_extended_id, m.is_remote_frame, m.dlc)
+    try:
+        for _ in range(400):
+            k = int(rng.integers(3))
+            if rng.random() < 0.6:
+                data = bytearray(rng.integers(0, 256, int(rng.integers(0, 9))).tolist())
+                fid = int(rng.integers(0, 0x800))
+                for bus in (ours[k], theirs[k]):
+                    sent = can.Message(arbitration_id=fid, data=bytearray(data), is_extended_id=False)
+                    bus.send(sent)
+                    sent.data[:] = b"\xff" * len(sent.data)
+            else:
+                for bus in (ours[k], theirs[k]):
+                    while (m := bus.recv(timeout=0)) is not None:
+                        assert m.is_rx
+                        got[id(bus)].append(frame(m))
+        for a, b in zip(ours, theirs):
+            for bus in (a, b):
+                while (m := bus.recv(timeout=0)) is not None:
+                    got[id(bus)].append(frame(m))
+            assert got[id(a)] == got[id(b)] and len(got[id(a)]) > 100
+    finally:
+        for bus in ours + theirs:
+            bus.shutdown()
+    assert link == []
