@@ -15,6 +15,7 @@
    ranges on every run. */
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 
 static const double EPS = 1e-9;   /* beams exactly on a span's ends count as inside it */
 
@@ -46,12 +47,19 @@ static int64_t lower_bound(const double *key, int64_t n, double x)
     return lo;
 }
 
+#define BUCKETS 64
+
 /* Ranges of n beams from (ox, oy): beam i points at angle0 + rel_i, with
    the rel_i ascending from 0 and spanning less than a full turn, (cu[i],
    su[i]) = (cos rel_i, sin rel_i) and key[i] = pseudo_angle(cu[i], su[i]).
    out[i]: range of the first hit within max_range, INFINITY if none;
    hit[i]: index of the segment hit, -1 if none (the lowest index where two
-   segments tie, as at a corner). */
+   segments tie, as at a corner).
+   The edges that face o within range are visited nearest first (bucketed
+   by their distance from o), and a beam that already hit nearer than an
+   edge's nearest point skips that edge: no point of the edge can be its
+   first hit. Indoors most edges within range are behind nearer walls, so
+   this leaves most of the divisions out. */
 void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle0,
                 const double *key, const double *cu, const double *su, int64_t n,
                 double max_range, double *out, int32_t *hit)
@@ -62,6 +70,16 @@ void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle
         out[i] = INFINITY;
         hit[i] = -1;
     }
+    if (m <= 0)
+        return;
+    int64_t *facing = malloc(2 * (size_t)m * sizeof *facing);   /* candidates, then them in bucket order */
+    double *near = malloc((size_t)m * sizeof *near);
+    unsigned char *bucket = malloc((size_t)m);
+    if (!facing || !near || !bucket) {
+        free(facing); free(near); free(bucket);
+        return;
+    }
+    int64_t count[BUCKETS + 1] = {0}, nf = 0;
     for (int64_t k = 0; k < m; k++) {
         const double ax = seg[4 * k] - ox, ay = seg[4 * k + 1] - oy;     /* ends relative to o */
         const double bx = seg[4 * k + 2] - ox, by = seg[4 * k + 3] - oy;
@@ -72,8 +90,27 @@ void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle
         double t = -(ax * ex + ay * ey) / (ex * ex + ey * ey);
         t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
         const double qx = ax + t * ex, qy = ay + t * ey;
-        if (qx * qx + qy * qy > r2)                          /* no point of the edge within range */
+        const double q2 = qx * qx + qy * qy;
+        if (q2 > r2)                                         /* no point of the edge within range */
             continue;
+        near[k] = sqrt(q2);
+        int b = (int)(near[k] / max_range * BUCKETS);
+        bucket[k] = (unsigned char)(b < BUCKETS ? b : BUCKETS - 1);
+        count[bucket[k] + 1]++;
+        facing[nf++] = k;
+    }
+    for (int b = 0; b < BUCKETS; b++)
+        count[b + 1] += count[b];
+    int64_t *order = facing + m;
+    for (int64_t i = 0; i < nf; i++)
+        order[count[bucket[facing[i]]]++] = facing[i];
+    for (int64_t i = 0; i < nf; i++) {
+        const int64_t k = order[i];
+        const double ax = seg[4 * k] - ox, ay = seg[4 * k + 1] - oy;
+        const double bx = seg[4 * k + 2] - ox, by = seg[4 * k + 3] - oy;
+        const double ex = bx - ax, ey = by - ay;
+        const double f = ex * ay - ey * ax;
+        const double d = near[k];
         /* a facing edge runs clockwise as seen from o: its span goes counter-clockwise from b to a */
         const double start = pseudo_angle(c0 * bx + s0 * by, c0 * by - s0 * bx);
         const double end = pseudo_angle(c0 * ax + s0 * ay, c0 * ay - s0 * ax);
@@ -82,15 +119,20 @@ void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle
         const double hi[2] = {end >= start ? end + EPS : INFINITY, end + EPS};
         for (int part = 0; part < (end >= start ? 1 : 2); part++) {
             for (int64_t j = lower_bound(key, n, lo[part]); j < n && key[j] <= hi[part]; j++) {
+                if (out[j] < d)
+                    continue;
                 const double dx = c0 * cu[j] - s0 * su[j], dy = s0 * cu[j] + c0 * su[j];
                 const double r = f / (ex * dy - ey * dx);
-                if (r > 0.0 && r <= max_range && r < out[j]) {
+                if (r > 0.0 && r <= max_range && (r < out[j] || (r == out[j] && k < hit[j]))) {
                     out[j] = r;
                     hit[j] = (int32_t)k;
                 }
             }
         }
     }
+    free(facing);
+    free(near);
+    free(bucket);
 }
 
 /* A scan as the LIDAR reports it (sim/lidar.py): cast_beams, then per beam
