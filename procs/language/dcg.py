@@ -62,17 +62,16 @@ def _top_sets(logits: np.ndarray, beam: int, flips: int = 4):
     k = min(flips, len(logits))
     unsure = np.argpartition(margin, k - 1)[:k] if k else np.array([], dtype=np.int64)
     unsure = unsure[np.argsort(margin[unsure], kind="stable")]
-    out = [(frozenset(np.nonzero(on)[0].tolist()), base)]
+    costs = [((), base)]
     for n in (1, 2):
         for combo in itertools.combinations(unsure.tolist(), n):
-            s = set(out[0][0])
             cost = 0.0
             for j in combo:
-                s ^= {j}
                 cost += float(margin[j])
-            out.append((frozenset(s), base - cost))
-    out.sort(key=lambda x: -x[1])
-    return out[:beam]
+            costs.append((combo, base - cost))
+    costs.sort(key=lambda x: -x[1])
+    best = frozenset(np.nonzero(on)[0].tolist())
+    return [(best ^ frozenset(combo), c) for combo, c in costs[:beam]]
 
 
 def infer(tree: Tree, space: Space, model: FactorModel, resolve, beam: int = 3,
@@ -83,42 +82,41 @@ def infer(tree: Tree, space: Space, model: FactorModel, resolve, beam: int = 3,
     rule_sets = {}
     factors = 0
     for node in tree.phrases():
-        lang = model.lang_vector(language_features(node, resolve))
+        lang = language_features(node, resolve)
         named = phrase_meaning(node, resolve)
         kids = node.phrase_children()
         subset = None
         if rules is not None:
             child_rules = frozenset().union(*[rule_sets[id(c)] for c in kids]) if kids else frozenset()
-            rl = rules.logits(rules.lang_vector(language_features(node, resolve)), rule_space, child_rules,
-                              named=named)
+            rl = rules.scorer(rules.lang_vector(lang), rule_space, named=named)(child_rules)
             factors += len(rule_space)
             active = rl > math.log(rule_threshold / (1 - rule_threshold))
             rule_sets[id(node)] = frozenset(rule_space.symbols[i] for i in np.nonzero(rl > 0)[0])
             subset = space.constructed(~active)
+        logits_of = model.scorer(model.lang_vector(lang), space, subset, named)
         combos = [(0.0, ())]
         for c in kids:
             combos = sorted(((lp + g.logp, prev + (g,)) for lp, prev in combos for g in beams[id(c)]),
                             key=lambda x: -x[0])[:beam]
-        entries = []
+        candidates = []
         for lp, parts in combos:
             children = frozenset().union(*[p.groundings[id(c)] for p, c in zip(parts, kids)]) if kids else frozenset()
-            logits = model.logits(lang, space, children, subset, named)
+            logits = logits_of(children)
             factors += len(logits)
-            for idx, slp in _top_sets(logits, beam):
-                ix = sorted(idx) if subset is None else sorted(subset[list(idx)].tolist())
-                syms = frozenset(space.symbols[i] for i in ix)
-                g = {}
-                for p in parts:
-                    g.update(p.groundings)
-                g[id(node)] = syms
-                entries.append(Grounded(lp + slp, g))
-        entries.sort(key=lambda e: -e.logp)
+            candidates += [(lp + slp, idx, parts) for idx, slp in _top_sets(logits, beam)]
+        # the beam best distinct sets; a set of indexes is one set of symbols
+        candidates.sort(key=lambda e: -e[0])
         seen, kept = set(), []
-        for e in entries:
-            key = e.groundings[id(node)]
-            if key not in seen:
-                seen.add(key)
-                kept.append(e)
+        for logp, idx, parts in candidates:
+            if idx in seen:
+                continue
+            seen.add(idx)
+            ix = sorted(idx) if subset is None else sorted(subset[list(idx)].tolist())
+            g = {}
+            for p in parts:
+                g.update(p.groundings)
+            g[id(node)] = frozenset(space.symbols[i] for i in ix)
+            kept.append(Grounded(logp, g))
             if len(kept) == beam:
                 break
         beams[id(node)] = kept

@@ -38,7 +38,17 @@ def _meaning_index():
     return sorted(pairs, key=lambda kv: -len(kv[0]))
 
 
+def _by_first_word(pairs) -> dict:
+    """First word -> the (phrase, meaning) pairs it begins, in their order:
+    a phrase's words are tried only against names that can match there."""
+    out = {}
+    for phrase, meaning in pairs:
+        out.setdefault(phrase[0], []).append((phrase, meaning))
+    return out
+
+
 MEANING_INDEX = _meaning_index()
+_MEANINGS_FROM = _by_first_word(MEANING_INDEX)
 
 
 def own_words(node, resolve) -> list[str]:
@@ -64,7 +74,7 @@ def phrase_meaning(node, resolve) -> frozenset:
     words = tuple(own_words(node, resolve))
     out, i = set(), 0
     while i < len(words):
-        for phrase, meaning in MEANING_INDEX:
+        for phrase, meaning in _MEANINGS_FROM.get(words[i], ()):
             if words[i:i + len(phrase)] == phrase:
                 out.add(meaning)
                 i += len(phrase)
@@ -128,6 +138,9 @@ def _rule_names(sym: S.Sym, type_of) -> list[str]:
     return out
 
 
+_RELATION_INDEX = {r: i for i, r in enumerate(vocab.RELATIONS)}
+_TYPE_KEYS = tuple(f"t:{t}" for t in vocab.REGION_TYPES)
+_RELATION_KEYS = tuple(f"r:{r}" for r in vocab.RELATIONS)
 RULES_ANNOTATION = tuple([f"T:{t}" for t in vocab.REGION_TYPES] + [f"R:{r}" for r in vocab.RELATIONS])
 RULES_BEHAVIOUR = RULES_ANNOTATION + tuple(f"A:{a}" for a in ACTION_KINDS) + tuple(f"O:{o}" for o in OBJECTIVES)
 
@@ -164,6 +177,7 @@ class Space:
 
     def __post_init__(self):
         self.index = {s: i for i, s in enumerate(self.symbols)}
+        self._marks = {}
         self.ent_index = {e: i for i, e in enumerate(self.entities)}
         self.x_symbols = {}
         for i, key in enumerate(self.x_key or ()):
@@ -211,76 +225,100 @@ class Space:
             pick[ix[np.argmin(dist[ix])]] = True
         return pick
 
+    def _mark(self, s: str) -> tuple:
+        """What a child grounding sets in child_entries: (its index here or
+        None, the entity mask it marks ("obj", "sub", "head" or ""), its
+        relation index, its entity index (-1: none, marks nothing))."""
+        m = self._marks.get(s)
+        if m is None:
+            i = self.index.get(s)
+            if s[:2] in ("T:", "R:", "A:", "O:"):      # HDCG rules match only themselves
+                m = (i, "", -1, -1)
+            else:
+                p = S.parse_symbol(s)
+                a = self.ent_index.get(p.a, -1)
+                mask = ("obj" if p.kind in (S.TYPE, S.OBJ) else "sub" if p.kind == S.SUB
+                        else "head" if p.kind in (S.TREL, S.CON) else "")
+                m = (i, mask, _RELATION_INDEX[p.r] if mask == "sub" else -1, a)
+            self._marks[s] = m
+        return m
+
     def child_entries(self, child_symbols, columns, subset=None, named=frozenset()):
         """Nonzero child features for a set of child groundings and the
         meanings the phrase's words name (phrase_meaning):
-        (symbol positions, column indexes), positions into subset when given.
+        (symbol positions, column indexes), positions into subset when given,
+        grouped by feature in CHILD_FEATURES order, ascending in each group.
         columns[cf] maps symbol -> column of (its kind, cf), or -1 where cf
-        does not apply."""
+        does not apply. A feature nothing can set is skipped, not scored:
+        most phrases have few child groundings and name little."""
         E, R = len(self.entities) + 1, len(vocab.RELATIONS) + 1
-        obj = np.zeros(E, bool)
-        sub = np.zeros((R, E), bool)
-        sub_any = np.zeros(E, bool)
-        head = np.zeros(E, bool)
-        eq = np.zeros(len(self.symbols), bool)
-        rel = {r: i for i, r in enumerate(vocab.RELATIONS)}
+        eq_ix, marked = [], {"obj": [], "sub": [], "head": []}
         for s in child_symbols:
-            i = self.index.get(s)
+            i, mask, r, a = self._mark(s)
             if i is not None:
-                eq[i] = True
-            if s[:2] in ("T:", "R:", "A:", "O:"):      # HDCG rules match only themselves
-                continue
-            p = S.parse_symbol(s)
-            a = self.ent_index.get(p.a, -1)
-            if p.kind in (S.TYPE, S.OBJ):
-                obj[a] = True
-            elif p.kind == S.SUB:
-                sub[rel[p.r], a] = True
-                sub_any[a] = True
-            elif p.kind in (S.TREL, S.CON):
-                head[a] = True
-        obj[-1] = False       # index -1: "no entity", never a match
-        sub[-1, :] = False
-        sub[:, -1] = False
-        sub_any[-1] = head[-1] = False
-        if self.holds is not None:
+                eq_ix.append(i)
+            if mask and a >= 0:          # entity -1 is "no entity", never a match
+                marked[mask].append((r, a))
+        sel = slice(None) if subset is None else subset
+        vals = {}
+        if eq_ix:
+            eq = np.zeros(len(self.symbols), bool)
+            eq[eq_ix] = True
+            vals["eq"] = vals["eq_any"] = eq[sel]
+        if marked["obj"] or marked["sub"] or marked["head"] or named:
+            a_id, b_id, r_id = self.a_id[sel], self.b_id[sel], self.r_id[sel]
+        if marked["sub"]:
+            sub = np.zeros((R, E), bool)
+            sub_any = np.zeros(E, bool)
+            for r, a in marked["sub"]:
+                sub[r, a] = sub_any[a] = True
+            vals["a_sub_r"] = sub[r_id, a_id]
+            vals["rb_sub"] = sub[r_id, b_id]
+            vals["a_sub_any"] = sub_any[a_id]
+        if marked["head"]:
+            head = np.zeros(E, bool)
+            head[[a for _, a in marked["head"]]] = True
+            vals["a_head"] = head[a_id]
+        if marked["obj"]:
+            obj = np.zeros(E, bool)
+            obj[[a for _, a in marked["obj"]]] = True
+            vals["a_obj"] = obj[a_id]
+            vals["b_obj"] = obj[b_id]
+        if marked["sub"] and self.holds is not None:
             # does the object stand in a relation a child names (the kitchen
             # *down the hall*: which kitchen is down it)
             fits = self.holds.reshape(E, -1) @ sub.ravel().astype(np.int64) > 0
             fits[-1] = False
+            vals["a_fits"] = fits[a_id]
         else:
             fits = np.zeros(E, bool)
-        pick = self._pick(obj, head, fits)
-        type_named = np.array([f"t:{t}" in named for t in vocab.REGION_TYPES] + [False])
-        ent_named = type_named[self.ent_type]                   # entity -1 has type -1: False
-        rel_named = np.array([f"r:{r}" in named for r in vocab.RELATIONS] + [False])
-        x_named = np.zeros(len(self.symbols), bool)
-        for key in named:
-            x_named[self.x_symbols.get(key, [])] = True
-        sel = slice(None) if subset is None else subset
-        a_id, b_id, r_id = self.a_id[sel], self.b_id[sel], self.r_id[sel]
-        vals = {
-            "a_fits": fits[a_id],
-            "a_pick": pick[a_id],
-            "eq": eq[sel],
-            "eq_any": eq[sel],
-            "a_named": ent_named[a_id],
-            "b_named": ent_named[b_id],
-            "r_named": rel_named[r_id],
-            "x_named": x_named[sel],
-            "a_obj": obj[a_id],
-            "b_obj": obj[b_id],
-            "a_sub_r": sub[r_id, a_id],
-            "rb_sub": sub[r_id, b_id],
-            "a_sub_any": sub_any[a_id],
-            "a_head": head[a_id],
-        }
+        if marked["obj"]:
+            vals["a_pick"] = self._pick(obj, head if marked["head"] else np.zeros(E, bool), fits)[a_id]
+        if named:
+            type_named = np.array([k in named for k in _TYPE_KEYS] + [False])
+            if type_named.any():
+                ent_named = type_named[self.ent_type]           # entity -1 has type -1: False
+                vals["a_named"] = ent_named[a_id]
+                vals["b_named"] = ent_named[b_id]
+            rel_named = np.array([k in named for k in _RELATION_KEYS] + [False])
+            if rel_named.any():
+                vals["r_named"] = rel_named[r_id]
+            x_ix = [i for key in named for i in self.x_symbols.get(key, ())]
+            if x_ix:
+                x_named = np.zeros(len(self.symbols), bool)
+                x_named[x_ix] = True
+                vals["x_named"] = x_named[sel]
         rows, cols = [], []
         for cf in CHILD_FEATURES:
+            v = vals.get(cf)
+            if v is None:
+                continue
             col = columns[cf][sel]
-            hit = np.nonzero(vals[cf] & (col >= 0))[0]
+            hit = np.nonzero(v & (col >= 0))[0]
             rows.append(hit)
             cols.append(col[hit])
+        if not rows:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
         return np.concatenate(rows), np.concatenate(cols)
 
 

@@ -40,17 +40,23 @@ class FactorModel:
             self._cols[key] = (space, child_columns(space, self.gindex))
         return self._cols[key][1]
 
-    def logits(self, lang_ix, space: Space, children, subset=None, named=frozenset()) -> np.ndarray:
-        """Scores of every symbol of space, or only of the indexes in subset
-        (HDCG: the other symbols are not evaluated at all)."""
+    def scorer(self, lang_ix, space: Space, subset=None, named=frozenset()):
+        """children's groundings -> scores of every symbol of space, or only
+        of the indexes in subset (HDCG: the other symbols are not evaluated
+        at all). The static part is the same for every set of children a
+        phrase's beam offers, so it is computed once, here."""
         a = np.append(self.W[lang_ix].sum(axis=0), 0.0)     # (nG + 1,): last is "no feature"
         feat = space.feature_table(len(self.gindex))
-        rows = feat if subset is None else feat[subset]
-        s = a[rows].sum(axis=1)
-        pos, cols = space.child_entries(children, self.columns(space), subset, named)
-        if len(pos):
-            np.add.at(s, pos, a[cols])
-        return s
+        static = a[feat if subset is None else feat[subset]].sum(axis=1)
+        columns = self.columns(space)
+
+        def logits(children) -> np.ndarray:
+            s = static.copy()
+            pos, cols = space.child_entries(children, columns, subset, named)
+            if len(pos):
+                np.add.at(s, pos, a[cols])
+            return s
+        return logits
 
     # ------------------------------------------------------------ training
     @classmethod

@@ -109,6 +109,11 @@ class Grammar:
         self.uA = np.array([ix[a] for (a, _), _ in urules], dtype=np.int64)
         self.uB = np.array([ix[b] for (_, b), _ in urules], dtype=np.int64)
         self.uP = np.array([math.log(n / lhs[a]) for (a, _), n in urules])
+        # the rules of each parent are one run of bA: where the runs start,
+        # and each rule's run, for the per-parent best rule in _parse
+        self._parents, self._starts = np.unique(self.bA, return_index=True)
+        self._segment = np.searchsorted(self._parents, self.bA)
+        self._rule_ids = np.arange(len(self.bA))
         self.is_phrase = np.array([not (l in self.lexicon.tag_count) and not l.startswith("@") for l in labels])
         self.root = ix.get("S", 0)
         self.backoff = Grammar(trees, annotated=False) if annotated else None
@@ -147,44 +152,49 @@ class Grammar:
                 if tag in self.index:
                     score[i, i + 1, self.index[tag]] = lp
                     kind[i, i + 1, self.index[tag]] = 1
-            self._unary(score, kind, ptr, i, i + 1)
+        self._unary(score, kind, ptr, np.arange(n), np.arange(1, n + 1))
+        # the cells of one length depend only on shorter ones: each length
+        # is filled at once, (cells, splits, rules) arrays
         for length in range(2, n + 1):
-            for i in range(0, n - length + 1):
-                j = i + length
-                ks = np.arange(i + 1, j)
-                cand = score[i, ks][:, self.bB] + score[ks, j][:, self.bC] + self.bP   # (K, R)
-                kbest = cand.argmax(axis=0)
-                v = cand[kbest, np.arange(len(self.bP))]
-                idx = np.lexsort((-v, self.bA))
-                parents, first = np.unique(self.bA[idx], return_index=True)
-                best_rule = idx[first]
-                vals = v[best_rule]
-                ok = vals > NEG / 2
-                parents, best_rule, vals = parents[ok], best_rule[ok], vals[ok]
-                score[i, j, parents] = vals
-                kind[i, j, parents] = 2
-                ptr[i, j, parents] = best_rule
-                split[i, j, parents] = ks[kbest[best_rule]]
-                self._unary(score, kind, ptr, i, j)
+            I = np.arange(0, n - length + 1)
+            J = I + length
+            ks = I[:, None] + np.arange(1, length)                          # (C, K)
+            cand = score[I[:, None], ks][:, :, self.bB] + score[ks, J[:, None]][:, :, self.bC] + self.bP
+            kbest = cand.argmax(axis=1)                                     # (C, R)
+            v = np.take_along_axis(cand, kbest[:, None, :], axis=1)[:, 0, :]
+            # per parent, the best rule, the first of equals (rules are sorted by parent)
+            vals = np.maximum.reduceat(v, self._starts, axis=1)            # (C, P)
+            first = np.where(v == vals[:, self._segment], self._rule_ids, len(self.bP))
+            best_rule = np.minimum.reduceat(first, self._starts, axis=1)
+            c, q = np.nonzero(vals > NEG / 2)
+            i, j, a, r = I[c], J[c], self._parents[q], best_rule[c, q]
+            score[i, j, a] = vals[c, q]
+            kind[i, j, a] = 2
+            ptr[i, j, a] = r
+            split[i, j, a] = ks[c, kbest[c, r]]
+            self._unary(score, kind, ptr, I, J)
         if n and score[0, n, self.root] > NEG / 2:
             tree = debinarize(self._build(words, kind, ptr, split, 0, n, self.root))
             return Parse(tree, True, [], float(score[0, n, self.root]))
         return self._partial(words, score, kind, ptr, split)
 
-    def _unary(self, score, kind, ptr, i, j):
+    def _unary(self, score, kind, ptr, I, J):
+        """Unary closure of the cells (I[c], J[c]), two rounds."""
         if not len(self.uA):
             return
         for _ in range(2):
-            cand = score[i, j, self.uB] + self.uP
-            better = cand > score[i, j, self.uA] + 1e-12
+            cell = score[I, J]                                              # (C, N)
+            cand = cell[:, self.uB] + self.uP
+            better = cand > cell[:, self.uA] + 1e-12
             if not better.any():
                 return
-            for r in np.nonzero(better)[0]:       # few: unary rules are few
+            for r in np.nonzero(better.any(axis=0))[0]:       # few: unary rules are few
                 a = self.uA[r]
-                if cand[r] > score[i, j, a]:
-                    score[i, j, a] = cand[r]
-                    kind[i, j, a] = 3
-                    ptr[i, j, a] = r
+                # a rule of a label another rule just raised must beat its new score
+                up = better[:, r] & (cand[:, r] > score[I, J, a])
+                score[I[up], J[up], a] = cand[up, r]
+                kind[I[up], J[up], a] = 3
+                ptr[I[up], J[up], a] = r
 
     def _build(self, words, kind, ptr, split, i, j, a, depth=0) -> Tree:
         label = self.labels[a]
