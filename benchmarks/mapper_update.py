@@ -14,6 +14,10 @@ re-sampling, eq. (10) re-weighting, resampling. Also timed: the annotation
 update, and building + encoding SEMANTIC_MAP (the process's 2 Hz cost).
 
     .venv/bin/python benchmarks/mapper_update.py [--particles 10 100 1000] [--png mapper_update.png]
+                                                 [--wall-axis 0]
+
+--wall-axis gives the regions' boxes the building's wall direction, as the
+process does once its occupancy grid knows it (here no grid: the filter alone).
 """
 import argparse
 import time
@@ -79,8 +83,9 @@ def route(regs):
     return out
 
 
-def run(n: int, model, regs, poses, seed: int = 0):
+def run(n: int, model, regs, poses, seed: int = 0, wall_axis: float | None = None):
     f = SemanticMapFilter(model, FilterParams(n_particles=n), seed=seed)
+    f.topo.set_wall_axis(wall_axis)
     prev, update_ms, regions, ann_ms, at_transition = None, [], [], None, []
     for i, (x, y, yaw) in enumerate(poses):
         ri = region_at(regs, x, y)
@@ -112,6 +117,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--particles", type=int, nargs="+", default=[10, 100, 1000])
     ap.add_argument("--png", default="mapper_update.png", help="plot of update time vs regions")
+    ap.add_argument("--wall-axis", type=float, default=None,
+                    help="the building's wall direction (deg) the regions' boxes follow (default: unknown)")
     args = ap.parse_args()
     model = RelationModel.load()
     regs = building()
@@ -120,7 +127,7 @@ def main() -> int:
     print(f"building 50 m x 50 m, {len(regs)} regions; drive {len(poses) * 0.25:.0f} m")
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for n in tqdm(args.particles, desc="particle counts"):
-        ms, regions, trans, ann_ms, msg_ms, (nbytes, distinct), f = run(n, model, regs, poses)
+        ms, regions, trans, ann_ms, msg_ms, (nbytes, distinct), f = run(n, model, regs, poses, wall_axis=None if args.wall_axis is None else np.radians(args.wall_axis))
         by_bin = []
         for lo, hi in bins:
             sel = (regions >= lo) & (regions <= hi)

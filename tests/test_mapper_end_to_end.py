@@ -58,6 +58,7 @@ def run():
         probe.subscribe(channels.SIM_GROUND_TRUTH, lambda ch, m: truth.update(
             pose=(m.pos[0], m.pos[1], yaw_of(m.orientation)), utime=m.utime))
         probe.subscribe(channels.SEMANTIC_MAP, lambda ch, m: maps.append((m, truth.get("pose"))))
+        probe.subscribe(channels.POSE, lambda ch, m: truth.update(odometry_yaw=yaw_of(m.orientation)))
         driver = RouteDriver(ROUTE)
         comp.run_for(1.0)
         say = nl_command_t()
@@ -76,11 +77,14 @@ def run():
             if kitchen_entry is None and world.region_at(*truth["pose"][:2]).id == "kitchen_1":
                 kitchen_entry = comp.clock.now()
         comp.run_for(2.0)
-    return world, maps, kitchen_entry, annotations
+    # odometry's heading error at the end (the chair stands still): the
+    # odometry frame's walls turn by this much along the drive
+    drift = wrap_angle(truth["odometry_yaw"] - (truth["pose"][2] - world.start[2]))
+    return world, maps, kitchen_entry, annotations, abs(float(drift))
 
 
 def test_the_drive_reaches_the_kitchen_and_language_annotated_the_command(run):
-    _, maps, kitchen_entry, annotations = run
+    _, maps, kitchen_entry, annotations, _ = run
     assert kitchen_entry is not None and len(maps) > 40
     sets = [set(a.symbols) for m in annotations for a in m.sets]
     assert annotations[0].command_id == COMMAND and {"kitchen", "kitchen(down(hallway))"} in sets
@@ -94,7 +98,7 @@ def local_to_world(world, xy):
 
 
 def test_in_the_hallway_the_hypothesised_kitchen_lies_along_it(run):
-    world, maps, _, _ = run
+    world, maps, _, _, _ = run
     kit = hypothesis_id(COMMAND, "kitchen(down(hallway))", "figure")
     fractions = []
     for m, pose in maps:
@@ -113,7 +117,7 @@ def test_in_the_hallway_the_hypothesised_kitchen_lies_along_it(run):
 
 
 def test_entering_the_kitchen_grounds_the_hypothesis(run):
-    _, maps, kitchen_entry, _ = run
+    _, maps, kitchen_entry, _, _ = run
     after = [m for m, _ in maps if kitchen_entry <= m.utime * 1e-6 <= kitchen_entry + 2.0]
     assert after
 
@@ -123,3 +127,22 @@ def test_entering_the_kitchen_grounds_the_hypothesis(run):
     assert max(grounded(m) for m in after) >= 0.9
     types = [r.region_type for r in maps[-1][0].particles[0].regions if r.observed]
     assert types == ["office", "hallway", "kitchen"]
+
+
+def test_the_observed_regions_boxes_follow_the_walls(run):
+    """paper_office is rectilinear: the boxes of the office, the hallway and
+    the kitchen lie along its walls (the grid's wall direction), to within
+    odometry's heading drift, and their centres lie in their rooms. (The
+    smallest box of the office's few nodes and tags is 56 degrees off.)"""
+    world, maps, _, _, drift = run
+    best = max(maps[-1][0].particles, key=lambda p: p.weight)
+    boxes = {r.region_type: np.array([local_to_world(world, c) for c in r.extent])
+             for r in best.regions if r.observed}
+    assert sorted(boxes) == ["hallway", "kitchen", "office"]
+    rooms = {"office": "office_1", "hallway": "hall_1", "kitchen": "kitchen_1"}
+    for rtype, box in boxes.items():
+        edge = box[1] - box[0]
+        off = np.degrees(np.arctan2(edge[1], edge[0])) % 90.0
+        assert min(off, 90.0 - off) < 1.0 + np.degrees(drift), (rtype, off, np.degrees(drift))
+        room = world.region_by_id(rooms[rtype])
+        assert room.contains(*box.mean(axis=0)), rtype

@@ -1,12 +1,15 @@
 """The occupancy grid from both LIDARs along a drive in paper_office, with
-scans ray cast against the world's walls by the simulator's caster."""
+scans ray cast against the world's walls by the simulator's caster; its
+wall direction, and the estimate's on synthetic floors."""
 import numpy as np
 import pytest
 
 from mapper_drive import PAPER_OFFICE_ROUTE, paper_office, route_poses
 from procs.chairspec import load_chair_spec
+from procs.mapper.geometry import signed_distance
 from procs.mapper.messages import grid_message
-from procs.mapper.occupancy import GridParams, OccupancyGrid, scan_endpoints
+from procs.mapper.occupancy import GridParams, OccupancyGrid, dominant_orientation, scan_endpoints
+from procs.mapper.topology import ObservedTopology
 from sim.raycast2d import SegmentCaster, solid_outlines
 
 MAX_RANGE = 30.0
@@ -95,3 +98,96 @@ def test_grid_message_is_cropped_and_encodes(mapped):
     assert 0 <= cells[row, col] < 30
     decoded = type(msg).decode(msg.encode())
     assert decoded.nfrontiers == msg.nfrontiers and decoded.size == msg.size
+
+
+def wall_cells(angle_deg, seed, noise_m=0.03, clutter=0.3, res=0.1):
+    """Cell corners (M, 2) of a rasterised floor of rooms off a hallway
+    (20 m x 10 m) turned by angle_deg, its wall points jittered by noise_m,
+    plus clutter (uniform points, that fraction of the wall points)."""
+    rng = np.random.default_rng(seed)
+    segs = [((0, y), (20, y)) for y in (0, 2.5, 5, 10)]
+    segs += [((x, y0), (x, y1)) for x in range(0, 21, 4) for y0, y1 in ((0, 2.5), (5, 10))]
+    pts = np.concatenate([np.asarray(a, float) + (np.asarray(b, float) - a) * rng.uniform(0, 1, (400, 1))
+                          for a, b in segs])
+    th = np.radians(angle_deg)
+    pts = pts @ np.array([[np.cos(th), np.sin(th)], [-np.sin(th), np.cos(th)]]) + rng.normal(0, noise_m, pts.shape)
+    pts = np.concatenate([pts, rng.uniform(pts.min(0), pts.max(0), (int(clutter * len(pts)), 2))])
+    return np.unique(np.floor(pts / res), axis=0) * res
+
+
+def mod90_deg(a_rad, b_deg):
+    d = (np.degrees(a_rad) - b_deg) % 90.0
+    return min(d, 90.0 - d)
+
+
+@pytest.mark.parametrize("angle_deg", [0.0, 17.0, 30.0, 45.0, 89.6])
+def test_dominant_orientation_finds_the_walls_direction(angle_deg):
+    for seed in range(3):
+        angle, confidence = dominant_orientation(wall_cells(angle_deg, seed), bin_m=0.1)
+        assert 0.0 <= angle < np.pi / 2
+        assert mod90_deg(angle, angle_deg) < 0.3, (seed, np.degrees(angle))
+        assert confidence > 1.7, (seed, confidence)
+
+
+def test_dominant_orientation_has_no_confidence_without_walls():
+    rng = np.random.default_rng(0)
+    for pts in (rng.uniform(0, 20, (3000, 2)),                                   # clutter
+                np.c_[np.cos(t := rng.uniform(0, 2 * np.pi, 3000)), np.sin(t)] * 6.0):   # a round room
+        assert dominant_orientation(pts, bin_m=0.1)[1] < GridParams().orientation_min_confidence
+
+
+def grid_in_frame(world, caster, poses, frame_deg):
+    """The grid of scans ray cast at world poses, integrated at those poses
+    in a frame turned by frame_deg (the odometry frame of a chair that
+    started at that heading): the walls lie at -frame_deg in it."""
+    th = np.radians(-frame_deg)
+    c, s = np.cos(th), np.sin(th)
+    grid = OccupancyGrid((0.0, 0.0), GridParams())
+    answers = []
+    for x, y, yaw in poses:
+        local = (c * x - s * y, s * x + c * y, yaw + th)
+        for ranges, rad0, step, mount in scans_at(caster, (x, y, yaw)):
+            origin, ang, rng_ = scan_endpoints(ranges, rad0, step, mount, local, MAX_RANGE - 0.1)
+            grid.integrate(origin, ang, rng_, hit_limit=MAX_RANGE - 0.1)
+            answers.append(grid.wall_orientation())
+    return grid, answers
+
+
+@pytest.mark.parametrize("frame_deg", [0.0, 17.0, 30.0])
+def test_the_grid_knows_the_wall_direction_of_its_frame(frame_deg):
+    world = paper_office()
+    caster = SegmentCaster(solid_outlines(world, 0.3))
+    poses = [p for p in route_poses(PAPER_OFFICE_ROUTE[:3], 0.5) if p[0] <= 6.0]
+    _, answers = grid_in_frame(world, caster, poses, frame_deg)
+    assert answers[0] is None                   # one scan's walls are too few to trust
+    known = [a for a in answers if a is not None]
+    assert len(known) >= len(answers) // 2, answers
+    assert all(mod90_deg(a, -frame_deg) < 0.5 for a in known), [np.degrees(a) for a in known]
+
+
+@pytest.mark.parametrize("frame_deg", [0.0, 30.0])
+def test_a_region_of_diagonal_nodes_follows_the_walls_the_grid_saw(frame_deg):
+    """The chair crosses the office diagonally to its door: the smallest box of
+    its nodes lies along the diagonal, 45 degrees off the walls; once the
+    grid knows the wall direction the region's box follows the walls."""
+    world = paper_office()
+    caster = SegmentCaster(solid_outlines(world, 0.3))
+    poses = route_poses([(0.8, 6.2), (3.0, 4.0), (2.0, 2.6)], 0.25)
+    grid, _ = grid_in_frame(world, caster, poses, frame_deg)
+    th = np.radians(-frame_deg)
+    rot = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    topo = ObservedTopology()
+    for x, y, yaw in route_poses([(0.8, 6.2), (3.0, 4.0)], 0.25):
+        if topo.wants_node(x, y, yaw, "office", False):
+            topo.add_node(*(rot @ (x, y)), yaw + th, "office", False, {})
+    (office,) = topo.regions.values()
+    assert mod90_deg(office.angle, 45.0 - frame_deg) < 5.0          # along the diagonal
+    axis = grid.wall_orientation()
+    assert axis is not None and mod90_deg(axis, -frame_deg) < 0.5
+    topo.set_wall_axis(axis)
+    assert mod90_deg(office.angle, -frame_deg) < 0.5
+    nodes = np.array(topo.node_xy)
+    assert (signed_distance(nodes, office.center, office.angle, office.half) <= -0.74).all()
+    # a node joining later keeps the walls' direction
+    topo.add_node(*(rot @ (2.0, 2.9)), th - np.pi / 2, "office", False, {})
+    assert mod90_deg(office.angle, -frame_deg) < 0.5

@@ -9,21 +9,27 @@ candidate placement. Units are metres and radians throughout.
 import numpy as np
 
 
-def box_from_points(points: np.ndarray, pad) -> tuple[np.ndarray, float, np.ndarray]:
-    """The smallest-area oriented box (orientations tried every degree, and
-    the principal axis of the points) around points (N, 2), each point
+def box_from_points(points: np.ndarray, pad, axis: float | None = None) -> tuple[np.ndarray, float, np.ndarray]:
+    """The smallest-area oriented box around points (N, 2), each point
     reaching pad metres (a scalar or one per point) past itself on every
     side: the chair's nodes are samples of a region's inside, its wall tags
-    lie on its boundary. A principal axis alone tilts with the sampling
-    (nodes down the middle of a hallway, tags on either wall)."""
+    lie on its boundary. With axis (rad) the box's sides follow it or its
+    perpendicular (the building's wall direction); without, orientations
+    are tried every degree, and the principal axis of the points. A
+    principal axis alone tilts with the sampling (nodes down the middle of a
+    hallway, tags on either wall); the smallest area tilts with few nodes
+    (a diagonal drive across a room gives a box along the diagonal)."""
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     pad = np.broadcast_to(np.asarray(pad, float), (len(pts),))[:, None]
     mean = pts.mean(axis=0)
-    angles = np.radians(np.arange(0.0, 90.0, 1.0))
-    if len(pts) >= 2:
-        evals, evecs = np.linalg.eigh(np.cov((pts - mean).T))
-        axis = evecs[:, int(np.argmax(evals))]
-        angles = np.append(angles, np.arctan2(axis[1], axis[0]))
+    if axis is not None:
+        angles = np.array([float(axis)])
+    else:
+        angles = np.radians(np.arange(0.0, 90.0, 1.0))
+        if len(pts) >= 2:
+            evals, evecs = np.linalg.eigh(np.cov((pts - mean).T))
+            major = evecs[:, int(np.argmax(evals))]
+            angles = np.append(angles, np.arctan2(major[1], major[0]))
     local = to_box_frame(pts[None], mean, angles[:, None])            # (A, N, 2)
     lo, hi = (local - pad).min(axis=1), (local + pad).max(axis=1)      # (A, 2)
     size = hi - lo

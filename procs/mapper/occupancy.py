@@ -8,6 +8,8 @@ updated at most once per scan however many beams cross it (numpy's
 buffered fancy assignment).
 Frontiers are free cells next to never-observed cells, clustered (8-connected);
 the planner receives their centroids.
+The occupied cells also give the building's dominant wall direction
+(`dominant_orientation`), which the observed regions' boxes follow.
 """
 from dataclasses import dataclass
 
@@ -27,6 +29,10 @@ class GridParams:
                                     # 5 cm apart at 12 m: the cells are crossed anyway)
     free_threshold: float = -0.4    # log-odds below: free (for frontiers)
     min_frontier_cells: int = 6     # smaller frontier clusters are noise
+    wall_logodds: float = 1.0       # log-odds above: a wall cell (for the wall orientation)
+    orientation_min_cells: int = 300       # no wall orientation from fewer wall cells (30 m of wall)
+    orientation_regrow: float = 0.25       # re-estimate it when the cells ever hit grew by this fraction
+    orientation_min_confidence: float = 1.5  # below: no orientation (see dominant_orientation)
 
 
 def scan_endpoints(ranges: np.ndarray, rad0: float, radstep: float, mount, pose, max_range: float):
@@ -43,6 +49,43 @@ def scan_endpoints(ranges: np.ndarray, rad0: float, radstep: float, mount, pose,
     return origin, rad0 + i * radstep + myaw + pyaw, r[i]
 
 
+def dominant_orientation(xy: np.ndarray, bin_m: float = 0.1, step_rad: float = np.radians(1.0),
+                         max_points: int = 6000) -> tuple[float, float]:
+    """The dominant wall direction of wall points xy (N, 2) in a rectilinear
+    building, modulo 90 degrees: (angle rad in [0, pi/2), confidence).
+
+    For each candidate angle the points are projected on that direction and
+    its perpendicular and histogrammed at bin_m; walls along either axis
+    pile their points into few bins, so the sum of squared bin counts peaks
+    at the walls' direction (a projection method: no line extraction, and
+    clutter only raises every angle's score alike). The peak is refined by
+    a parabola through its neighbours. Confidence is the peak score over the
+    median score of all angles: ~1 for points with no dominant direction,
+    several for walls. At most max_points points (every k-th) are used."""
+    pts = np.asarray(xy, np.float32).reshape(-1, 2)
+    pts = pts[::max(1, -(-len(pts) // max_points))]
+    if len(pts) < 2:
+        return 0.0, 0.0
+    # both projections of angle a are the projections on a and a + 90 deg
+    k = int(round((np.pi / 2) / step_rad))
+    step = (np.pi / 2) / k
+    dirs = np.arange(2 * k) * step
+    proj = np.cos(dirs)[:, None].astype(np.float32) * pts[:, 0] + \
+        np.sin(dirs)[:, None].astype(np.float32) * pts[:, 1]
+    # + 0.5: points on a lattice of bin_m (grid cells) fall in mid-bin, not on rounding edges
+    idx = ((proj - proj.min(axis=1, keepdims=True)) / np.float32(bin_m) + np.float32(0.5)).astype(np.int64)
+    nb = int(idx.max()) + 1
+    counts = np.bincount((idx + np.arange(2 * k)[:, None] * nb).ravel(), minlength=2 * k * nb)
+    sq = (counts.astype(np.float64) ** 2).reshape(2 * k, nb).sum(axis=1)
+    score = sq[:k] + sq[k:]
+    best = int(np.argmax(score))
+    lo, mid, hi = score[best - 1], score[best], score[(best + 1) % k]
+    curv = lo - 2 * mid + hi
+    offset = 0.5 * (lo - hi) / curv if curv < 0 else 0.0
+    angle = float(((best + offset) * step) % (np.pi / 2))
+    return angle, float(mid / max(np.median(score), 1e-12))
+
+
 class OccupancyGrid:
     def __init__(self, center_xy, params: GridParams | None = None):
         self.params = p = params or GridParams()
@@ -50,9 +93,13 @@ class OccupancyGrid:
         self.origin = np.asarray(center_xy, float) - p.size_m / 2
         self.logodds = np.zeros((self.n, self.n), np.float32)
         self.known = np.zeros((self.n, self.n), bool)
+        self._ever_hit = np.zeros(self.n * self.n, bool)
         self.step = 0.9 * p.resolution_m
         self._t = np.arange(0.0, p.max_free_m, self.step)
         self.scans = 0
+        self.cells_hit = 0             # cells hit at least once: the grid's growth
+        self._orientation: float | None = None
+        self._orientation_at = 0       # cells_hit when it was last estimated
 
     def cell_of(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(row, col) of points (..., 2); may be out of the grid."""
@@ -91,9 +138,32 @@ class OccupancyGrid:
         known = self.known.reshape(-1)
         flat[free] = np.maximum(flat[free] + p.l_free, -p.l_clamp)
         flat[hit] = np.minimum(flat[hit] + p.l_occ, p.l_clamp)
+        fresh = hit[~self._ever_hit[hit]]
+        if len(fresh):
+            self.cells_hit += len(np.unique(fresh))
+            self._ever_hit[fresh] = True
         known[free] = True
         known[hit] = True
         self.scans += 1
+
+    def wall_orientation(self) -> float | None:
+        """The dominant wall direction (rad in [0, pi/2), in local) of the
+        wall cells, or None while there are too few or they show none with
+        confidence. Re-estimated only when the cells ever hit grew by
+        orientation_regrow since the last estimate (a few tens of times in a
+        building; each costs milliseconds), so it can be asked every scan."""
+        p = self.params
+        if self.cells_hit < max(p.orientation_min_cells, (1 + p.orientation_regrow) * self._orientation_at):
+            return self._orientation
+        self._orientation_at = self.cells_hit
+        r0, r1, c0, c1 = self.bounds(margin_cells=0)
+        rows, cols = np.nonzero(self.logodds[r0:r1, c0:c1] > p.wall_logodds)
+        if len(rows) < p.orientation_min_cells:
+            return self._orientation
+        xy = np.stack([cols + c0, rows + r0], axis=1) * p.resolution_m    # a direction: no origin needed
+        angle, confidence = dominant_orientation(xy, bin_m=p.resolution_m)
+        self._orientation = angle if confidence >= p.orientation_min_confidence else None
+        return self._orientation
 
     def bounds(self, margin_cells: int = 10) -> tuple[int, int, int, int]:
         """Row and column range (r0, r1, c0, c1) of the observed cells, with a margin."""

@@ -6,7 +6,8 @@ occupancy grid. No algorithm here.
     TAG_DETECTIONS        world positions of region tags (a region's wall samples)
     REGION_OBSERVATION    a filter step at each new node; sightings of other regions
     LANGUAGE_ANNOTATIONS  annotations as observations (once per command)
-    LIDAR_FRONT/REAR      occupancy grid, at most lidar_hz scans per scanner
+    LIDAR_FRONT/REAR      occupancy grid, at most lidar_hz scans per scanner; its wall
+                          direction orients the observed regions' boxes
     -> SEMANTIC_MAP every map_period_s (and after each command), OCCUPANCY_GRID every grid_period_s
 """
 import bisect
@@ -133,6 +134,7 @@ class Mapper(Process):
         origin, angles, ranges = scan_endpoints(np.asarray(msg.ranges), msg.rad0, msg.radstep,
                                                 msg.mount, self.pose, self.lidar_max_range)
         self.grid.integrate(origin, angles, ranges, hit_limit=self.lidar_max_range)
+        self.filter.topo.set_wall_axis(self.grid.wall_orientation())
         self.counts["scans"] += 1
 
     # -- outputs ------------------------------------------------------------------

@@ -27,11 +27,14 @@ class ObservedRegion:
     center: np.ndarray = None
     angle: float = 0.0
     half: np.ndarray = None
+    axis: float | None = None    # the wall direction its box was fitted to (None: none known)
 
-    def refit(self, pad: float) -> None:
-        """Box of its samples: nodes reach pad metres past themselves, wall tags none."""
+    def refit(self, pad: float, axis: float | None) -> None:
+        """Box of its samples: nodes reach pad metres past themselves, wall
+        tags none; its sides along axis (the building's wall direction) when known."""
+        self.axis = axis
         self.center, self.angle, self.half = box_from_points(
-            np.array(self.points), np.where(self.on_wall, 0.05, pad))
+            np.array(self.points), np.where(self.on_wall, 0.05, pad), axis)
 
 
 @dataclass
@@ -54,6 +57,20 @@ class ObservedTopology:
         self.transitions: list[tuple[int, int]] = []
         self.current_region: int = -1
         self.path_length_m = 0.0
+        self.wall_axis: float | None = None    # the building's wall direction (rad), when known
+
+    def set_wall_axis(self, axis: float | None) -> None:
+        """The building's wall direction from the occupancy grid (None: not
+        known). The current region and those fitted before any was known are
+        refitted to it; a region the chair has left keeps the direction it
+        was fitted to, which held in the odometry of its nodes (the estimate
+        moves as odometry's heading drifts)."""
+        if axis == self.wall_axis:
+            return
+        self.wall_axis = axis
+        for r in self.regions.values():
+            if r.id == self.current_region or (r.axis is None and axis is not None):
+                r.refit(self.params.region_pad_m, axis)
 
     def current_type(self) -> str:
         """Type of the region the last node joined ("" if none)."""
@@ -115,7 +132,7 @@ class ObservedTopology:
                 region.tag_ids.add(tid)
                 region.points.append((float(tx), float(ty)))
                 region.on_wall.append(True)
-        region.refit(self.params.region_pad_m)
+        region.refit(self.params.region_pad_m, self.wall_axis)
         self.node_region.append(region.id)
         return nid, region.id, new
 
