@@ -186,3 +186,23 @@ def test_an_end_the_chair_was_blocked_short_of_is_left_out_for_a_while():
     f.blocked_ends = [(np.array([2.0, 1.0]), 30.0)]
     assert [a.end[0] for a in f._reachable(actions, 10.0)] == [0, 5]       # stop is always there
     assert len(f._reachable(actions, 31.0)) == 4 and f.blocked_ends == []
+
+
+def test_a_behaviour_that_starts_with_a_turn_turns_and_goes_on_and_a_blocked_turn_is_given_up(world):
+    f = Follower("known_map", params=FollowerParams())
+    f.set_grid(*_grid(world))
+    f.set_belief(true_belief(world))
+    f.set_pose(*world.start)
+    f.command("c1", behaviour_from_strings(["turn(left)", "navigate(type:lab)"]), 0.0)
+    poses, t = _drive(f, np.asarray(world.start, float), 120.0)
+    turned = np.flatnonzero(np.abs(np.angle(np.exp(1j * (poses[:, 2] - world.start[2] - np.pi / 2)))) < 0.1)
+    assert len(turned) and np.hypot(*(poses[turned[0], :2] - world.start[:2])) < 0.05   # in place, first
+    assert f.state == ARRIVED and world.region_by_id("lab_1").contains(*poses[-1][:2])
+    # A wall beside the chair's front corner: turning left would sweep it into the wall.
+    f.command("c2", behaviour_from_strings(["turn(left)", "stop"]), 0.0)
+    f.set_obstacles("front", np.array([[0.62, 0.40], [0.58, 0.44], [0.54, 0.48]]), 0.0)
+    t, moved = 0.0, False
+    while f.state == FOLLOWING and t < 10.0:
+        moved |= f.control(t)[1] != 0.0
+        t += 0.05
+    assert f.state == ARRIVED and not moved and t <= FollowerParams().blocked_s + 0.2

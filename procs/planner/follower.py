@@ -248,14 +248,8 @@ class Follower:
             self.v = 0.0
             return 0.0, 0.0
         step = self.current_step()
-        if step is not None and step.action == "turn" and self.turn_goal is not None:
-            err = float(np.angle(np.exp(1j * (self.turn_goal - self.pose[2]))))
-            if abs(err) < 0.1:
-                self.turn_goal = None
-                self._advance(now_s)
-                return 0.0, 0.0
-            w = float(np.clip(2.0 * err, -self.control_params.max_yaw_rate, self.control_params.max_yaw_rate))
-            return 0.0, w
+        if step is not None and step.action == "turn":
+            return self._turn(step, now_s)
         if self.backup_until_s is not None:
             v = -self.params.backup_speed
             if now_s < self.backup_until_s and sweep_clear(self.obstacles, v, 0.0, self.control_params):
@@ -280,6 +274,28 @@ class Follower:
             self.blocked_since_s = None
         self.v = cmd.v
         return cmd.v, cmd.omega
+
+
+    def _turn(self, step, now_s: float) -> tuple:
+        """(0, omega) turning in place to the step's heading. The goal heading
+        is set when the step begins (here, for a behaviour that starts with
+        a turn: no earlier step's end set it). A turn the chair cannot make,
+        a wall within the sweep of its corners, is given up after blocked_s:
+        the next step plans from the heading the chair has."""
+        if self.turn_goal is None:
+            self.turn_goal = self.pose[2] + _TURNS[step.direction]
+        err = float(np.angle(np.exp(1j * (self.turn_goal - self.pose[2]))))
+        w = float(np.clip(2.0 * err, -self.control_params.max_yaw_rate, self.control_params.max_yaw_rate))
+        if abs(err) >= 0.1 and sweep_clear(self.obstacles, 0.0, w, self.control_params):
+            self.blocked_since_s = None
+            return 0.0, w
+        if abs(err) >= 0.1:
+            self.blocked_since_s = self.blocked_since_s if self.blocked_since_s is not None else now_s
+            if now_s - self.blocked_since_s <= self.params.blocked_s:
+                return 0.0, 0.0
+        self.turn_goal = self.blocked_since_s = None
+        self._advance(now_s)
+        return 0.0, 0.0
 
 
 def _depth(xy, poly) -> float:
