@@ -35,6 +35,8 @@ directions:
   - {id: c, text: go, goal: {room: lab_1}}
   - {id: d, text: go, goal: {region: lab_1}, start: {pose: [-50, -50, 0]}}
   - {id: e, text: go, goal: {region: lab_1}, world: no_such_world}
+  - {id: f, text: go, goal: {region: lab_1}, start: {pose: [22.0, 5.0, -90]}}
+  - {id: g, text: go, goal: {region: lab_1}, start: {pose: [20.1, 5.0, 0]}}
 """)
     errors = validate_directions(bad)
     text = "\n".join(errors)
@@ -44,8 +46,10 @@ directions:
     assert "directions[3] (c): goal must be one of" in text
     assert "directions[4] (d): start [-50.0, -50.0] is outside every region" in text
     assert "directions[5] (e): world 'no_such_world' does not load" in text
+    assert "directions[6] (f): start [22.0, 5.0] is on landmark table_1" in text
+    assert "directions[7] (g): start [20.1, 5.0] is " in text and "m from a wall" in text
     with pytest.raises(DirectionsError) as exc:
         load_directions([bad])
-    assert len(exc.value.errors) == len(errors) == 6
+    assert len(exc.value.errors) == len(errors) == 8
     (tmp_path / "flat.yaml").write_text("- just a list\n")
     assert "top level must be a mapping" in validate_directions(tmp_path / "flat.yaml")[0]

@@ -120,8 +120,35 @@ def _check_against_world(d: Direction, world, errors, where) -> None:
                       f"{world.region_at(start[0], start[1]).id}")
     if goal_kind == "region" and d.route and d.route[-1] != goal_id:
         errors.append(f"{where}: route ends at {d.route[-1]}, not at the goal region {goal_id}")
+    blocker = _start_blocked_by(world, start[:2])
+    if blocker:
+        errors.append(f"{where}: start {start[:2].tolist()} is {blocker}")
     if not _reachable(world, start[:2], d.goal, d.radius):
         errors.append(f"{where}: the goal cannot be reached from the start")
+
+
+START_CLEARANCE_M = 0.35    # about the chair's half width: its centre must be this clear of things
+
+
+def _start_blocked_by(world, xy) -> str:
+    """What the chair would stand in at xy ("" if nothing): a landmark's
+    footprint or a wall, within START_CLEARANCE_M. The reachability test
+    snaps the start within 1 m, so it does not catch a start on a table."""
+    for lm in world.landmarks:
+        c, s = np.cos(lm.yaw), np.sin(lm.yaw)
+        dx, dy = xy[0] - lm.at[0], xy[1] - lm.at[1]
+        local = np.abs([c * dx + s * dy, -s * dx + c * dy])
+        if (local <= np.asarray(lm.size[:2]) / 2 + START_CLEARANCE_M).all():
+            return f"on landmark {lm.id} (the chair's centre within {START_CLEARANCE_M} m of its footprint)"
+    walls = world.wall_segments()
+    if len(walls):
+        a, b = walls[:, 0], walls[:, 1]
+        ab = b - a
+        t = np.clip(((np.asarray(xy) - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-12), 0, 1)
+        gap = np.hypot(*(a + t[:, None] * ab - xy).T).min() - world.wall_thickness / 2
+        if gap < START_CLEARANCE_M:
+            return f"{gap:.2f} m from a wall (the chair's centre must be {START_CLEARANCE_M} m clear)"
+    return ""
 
 
 def _read(path, worlds) -> tuple:

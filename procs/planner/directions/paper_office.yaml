@@ -48,7 +48,7 @@ directions:
     route: [office_1, hall_1, storage_1]
   - id: po-11
     text: go back down the hallway to the bathroom
-    start: {pose: [22.0, 5.0, -90.0]}
+    start: {pose: [22.0, 3.7, -90.0]}
     goal: {region: bathroom_1}
     route: [kitchen_1, hall_1, bathroom_1]
   - id: po-12
