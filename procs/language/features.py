@@ -9,6 +9,7 @@ array operations: a sparse matrix of static features, and child features
 computed from index arrays over the children's groundings.
 """
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
@@ -165,15 +166,19 @@ class Space:
     _table: np.ndarray | None = field(default=None, init=False, repr=False)    # feature_table cache
     _table_n: int = field(default=0, init=False, repr=False)
     _needs: np.ndarray | None = field(default=None, init=False, repr=False)    # constructed() cache
+    _bits: np.ndarray | None = field(default=None, init=False, repr=False)
+    _ent_lists: tuple | None = field(default=None, init=False, repr=False)    # _pick() cache
+    _block_offsets: dict | None = field(default=None, init=False, repr=False)  # _blocks() cache
+    _named_slots: dict | None = field(default=None, init=False, repr=False)
 
     def constructed(self, missing_rules: np.ndarray) -> np.ndarray:
         """HDCG, eq. (1): indexes of the symbols Gamma(R) holds, those that
         need none of the missing rules (a boolean vector over rule_names)."""
         if self._needs is None:      # each symbol's rules as bits of one integer
-            bits = np.left_shift(np.uint64(1), np.arange(len(self.rule_names), dtype=np.uint64))
-            self._needs = (self.requires.toarray().astype(np.uint64) * bits).sum(axis=1).astype(np.uint64)
-        missing = np.uint64(sum(1 << i for i in np.nonzero(missing_rules)[0].tolist()))
-        return np.nonzero((self._needs & missing) == 0)[0]
+            self._bits = np.left_shift(np.uint64(1), np.arange(len(self.rule_names), dtype=np.uint64))
+            self._needs = (self.requires.toarray().astype(np.uint64) * self._bits).sum(axis=1).astype(np.uint64)
+        missing = np.bitwise_or.reduce(self._bits[missing_rules])
+        return np.flatnonzero((self._needs & missing) == 0)
 
     def __post_init__(self):
         self.index = {s: i for i, s in enumerate(self.symbols)}
@@ -207,23 +212,29 @@ class Space:
             self._table, self._table_n = table, n_features
         return self._table
 
-    def _pick(self, obj, head, fits) -> np.ndarray:
-        """Of the objects the children name, per type, the one a phrase
-        means: one a child's relation is about (head), else one the named
-        relation holds for (fits), else any; of those, the nearest to the
-        chair ("the kitchen" of two is the near one; "the kitchen down
-        the hall" the one down it)."""
-        pick = np.zeros(len(obj), bool)
-        dist = self.ent_dist if self.ent_dist is not None else np.zeros(len(obj))
-        for t in np.unique(self.ent_type[obj]):
-            cand = obj & (self.ent_type == t)
+    def _pick(self, objs, head, fits) -> list:
+        """Of the objects the children name (entity indexes), per type, the
+        one a phrase means: one a child's relation is about (head), else
+        one the named relation holds for (fits), else any; of those, the
+        nearest to the chair, the first of equals ("the kitchen" of two is
+        the near one; "the kitchen down the hall" the one down it).
+        In Python: a phrase's children name a few objects."""
+        if self._ent_lists is None:
+            dist = self.ent_dist if self.ent_dist is not None else np.zeros(len(self.ent_type))
+            self._ent_lists = (self.ent_type.tolist(), dist.tolist())
+        types, dist = self._ent_lists
+        by_type = {}
+        for e in sorted(set(objs)):
+            by_type.setdefault(types[e], []).append(e)
+        out = []
+        for cand in by_type.values():
             for prefer in (head, fits):
-                if (cand & prefer).any():
-                    cand = cand & prefer
+                preferred = [e for e in cand if e in prefer]
+                if preferred:
+                    cand = preferred
                     break
-            ix = np.nonzero(cand)[0]
-            pick[ix[np.argmin(dist[ix])]] = True
-        return pick
+            out.append(min(cand, key=dist.__getitem__))
+        return out
 
     def _mark(self, s: str) -> tuple:
         """What a child grounding sets in child_entries: (its index here or
@@ -243,83 +254,90 @@ class Space:
             self._marks[s] = m
         return m
 
-    def child_entries(self, child_symbols, columns, subset=None, named=frozenset()):
+    def _blocks(self) -> dict:
+        """Where child_entries keeps each child feature's values in one
+        boolean vector: per entity (obj, sub_any, head, fits, pick,
+        ent_named; the last entity is "none", never set), per (relation,
+        entity) sub, per relation rel_named, per symbol eq and x_named, and
+        a last slot, "none", that is never set."""
+        if self._block_offsets is None:
+            E, R, M = len(self.entities) + 1, len(vocab.RELATIONS) + 1, len(self.symbols)
+            out, off = {}, 0
+            for name, n in (("obj", E), ("sub", R * E), ("sub_any", E), ("head", E), ("fits", E), ("pick", E),
+                            ("ent_named", E), ("rel_named", R), ("eq", M), ("x_named", M), ("none", 1)):
+                out[name], off = off, off + n
+            out["size"] = off
+            # what the phrase's own words may name -> the slots that naming sets
+            named = {}
+            for e, t in enumerate(self.ent_type[:-1].tolist() if self.ent_type is not None else ()):
+                named.setdefault(_TYPE_KEYS[t], []).append(out["ent_named"] + e)
+            for r, key in enumerate(_RELATION_KEYS):
+                named.setdefault(key, []).append(out["rel_named"] + r)
+            for key, ix in self.x_symbols.items():
+                named.setdefault(key, []).extend(out["x_named"] + i for i in ix)
+            self._block_offsets, self._named_slots = out, named
+        return self._block_offsets
+
+    def child_slots(self, col: np.ndarray) -> np.ndarray:
+        """(len(CHILD_FEATURES), M): where child_entries finds feature f of
+        symbol j, given col (child_columns), "none" where f does not apply."""
+        b = self._blocks()
+        E, R, M = len(self.entities) + 1, len(vocab.RELATIONS) + 1, len(self.symbols)
+        a, b_, r, j = self.a_id % E, self.b_id % E, self.r_id % R, np.arange(M)    # -1: the "none" entity, relation
+        at = {"eq": b["eq"] + j, "eq_any": b["eq"] + j, "a_obj": b["obj"] + a, "b_obj": b["obj"] + b_,
+              "a_sub_r": b["sub"] + r * E + a, "rb_sub": b["sub"] + r * E + b_, "a_sub_any": b["sub_any"] + a,
+              "a_head": b["head"] + a, "a_fits": b["fits"] + a, "a_pick": b["pick"] + a,
+              "a_named": b["ent_named"] + a, "b_named": b["ent_named"] + b_, "r_named": b["rel_named"] + r,
+              "x_named": b["x_named"] + j}
+        return np.array([np.where(col[f] >= 0, at[cf], b["none"]) for f, cf in enumerate(CHILD_FEATURES)],
+                        dtype=np.int64).reshape(len(CHILD_FEATURES), M)
+
+    def child_entries(self, child_symbols, columns: "ChildColumns", subset=None, named=frozenset()):
         """Nonzero child features for a set of child groundings and the
         meanings the phrase's words name (phrase_meaning):
         (symbol positions, column indexes), positions into subset when given,
         grouped by feature in CHILD_FEATURES order, ascending in each group.
-        columns[cf] maps symbol -> column of (its kind, cf), or -1 where cf
-        does not apply. A feature nothing can set is skipped, not scored:
-        most phrases have few child groundings and name little."""
+        The features' values are set in one boolean vector (_blocks) and
+        read for every symbol and feature by one gather through
+        columns.slot: a phrase's children ground few symbols."""
+        b = self._blocks()
         E, R = len(self.entities) + 1, len(vocab.RELATIONS) + 1
-        eq_ix, marked = [], {"obj": [], "sub": [], "head": []}
+        on, objs, head, sub = [], [], set(), False
         for s in child_symbols:
             i, mask, r, a = self._mark(s)
             if i is not None:
-                eq_ix.append(i)
-            if mask and a >= 0:          # entity -1 is "no entity", never a match
-                marked[mask].append((r, a))
-        sel = slice(None) if subset is None else subset
-        vals = {}
-        if eq_ix:
-            eq = np.zeros(len(self.symbols), bool)
-            eq[eq_ix] = True
-            vals["eq"] = vals["eq_any"] = eq[sel]
-        if marked["obj"] or marked["sub"] or marked["head"] or named:
-            a_id, b_id, r_id = self.a_id[sel], self.b_id[sel], self.r_id[sel]
-        if marked["sub"]:
-            sub = np.zeros((R, E), bool)
-            sub_any = np.zeros(E, bool)
-            for r, a in marked["sub"]:
-                sub[r, a] = sub_any[a] = True
-            vals["a_sub_r"] = sub[r_id, a_id]
-            vals["rb_sub"] = sub[r_id, b_id]
-            vals["a_sub_any"] = sub_any[a_id]
-        if marked["head"]:
-            head = np.zeros(E, bool)
-            head[[a for _, a in marked["head"]]] = True
-            vals["a_head"] = head[a_id]
-        if marked["obj"]:
-            obj = np.zeros(E, bool)
-            obj[[a for _, a in marked["obj"]]] = True
-            vals["a_obj"] = obj[a_id]
-            vals["b_obj"] = obj[b_id]
-        if marked["sub"] and self.holds is not None:
+                on.append(b["eq"] + i)
+            if not mask or a < 0:          # entity -1 is "no entity", never a match
+                continue
+            if mask == "obj":
+                objs.append(a)
+                on.append(b["obj"] + a)
+            elif mask == "sub":
+                sub = True
+                on += [b["sub"] + r * E + a, b["sub_any"] + a]
+            else:
+                head.add(a)
+                on.append(b["head"] + a)
+        for key in named:
+            on += self._named_slots.get(key, ())
+        v = np.zeros(b["size"], bool)
+        v[on] = True
+        fits = set()
+        if sub and self.holds is not None:
             # does the object stand in a relation a child names (the kitchen
             # *down the hall*: which kitchen is down it)
-            fits = self.holds.reshape(E, -1) @ sub.ravel().astype(np.int64) > 0
-            fits[-1] = False
-            vals["a_fits"] = fits[a_id]
-        else:
-            fits = np.zeros(E, bool)
-        if marked["obj"]:
-            vals["a_pick"] = self._pick(obj, head if marked["head"] else np.zeros(E, bool), fits)[a_id]
-        if named:
-            type_named = np.array([k in named for k in _TYPE_KEYS] + [False])
-            if type_named.any():
-                ent_named = type_named[self.ent_type]           # entity -1 has type -1: False
-                vals["a_named"] = ent_named[a_id]
-                vals["b_named"] = ent_named[b_id]
-            rel_named = np.array([k in named for k in _RELATION_KEYS] + [False])
-            if rel_named.any():
-                vals["r_named"] = rel_named[r_id]
-            x_ix = [i for key in named for i in self.x_symbols.get(key, ())]
-            if x_ix:
-                x_named = np.zeros(len(self.symbols), bool)
-                x_named[x_ix] = True
-                vals["x_named"] = x_named[sel]
-        rows, cols = [], []
-        for cf in CHILD_FEATURES:
-            v = vals.get(cf)
-            if v is None:
-                continue
-            col = columns[cf][sel]
-            hit = np.nonzero(v & (col >= 0))[0]
-            rows.append(hit)
-            cols.append(col[hit])
-        if not rows:
-            return np.zeros(0, np.int64), np.zeros(0, np.int64)
-        return np.concatenate(rows), np.concatenate(cols)
+            held = self.holds.reshape(E, -1) @ v[b["sub"]:b["sub"] + R * E].astype(np.int64) > 0
+            held[-1] = False
+            v[b["fits"]:b["fits"] + E] = held
+            fits = set(np.flatnonzero(held).tolist())
+        if objs:
+            v[[b["pick"] + e for e in self._pick(objs, head, fits)]] = True
+        # row-major nonzero: by feature, then by position
+        if subset is None:
+            f, pos = np.nonzero(v[columns.slot])
+            return pos, columns.col[f, pos]
+        f, pos = np.nonzero(v[columns.slot[:, subset]])
+        return pos, columns.col[f, subset[pos]]
 
 
 def _build_space(symbols, static_feats, entities, gindex: FeatureIndex, type_of, rule_names) -> Space:
@@ -464,17 +482,22 @@ def rule_space(rule_names, gindex: FeatureIndex) -> Space:
     return _build_space(list(rule_names), feats, [], gindex, lambda t: t, rule_names)
 
 
-def child_columns(space: Space, gindex: FeatureIndex) -> dict:
-    """columns[cf][symbol] = column of feature (kind, cf), -1 if none."""
+class ChildColumns(NamedTuple):
+    """A model's child feature columns over a space (child_columns)."""
+    col: np.ndarray      # (len(CHILD_FEATURES), M): column of feature (kind of j, CHILD_FEATURES[f]), -1 if none
+    slot: np.ndarray     # (len(CHILD_FEATURES), M): Space.child_slots of col
+
+
+def child_columns(space: Space, gindex: FeatureIndex) -> ChildColumns:
     kinds = sorted({p.kind for p in space.parts})
-    out = {}
+    rows = []
     for cf in CHILD_FEATURES:
         name = KIND_INDEPENDENT.get(cf)
-        per_kind = np.array([gindex.get(name or f"k={k}&child={cf}") if _applies(k, cf) else None for k in kinds],
-                            dtype=object)
+        per_kind = [gindex.get(name or f"k={k}&child={cf}") if _applies(k, cf) else None for k in kinds]
         col = np.array([-1 if v is None else v for v in per_kind], dtype=np.int64)
-        out[cf] = col[space.kind_id]
-    return out
+        rows.append(col[space.kind_id])
+    col = np.array(rows, dtype=np.int64).reshape(len(CHILD_FEATURES), len(space))
+    return ChildColumns(col, space.child_slots(col))
 
 
 def _applies(kind: str, cf: str) -> bool:

@@ -29,6 +29,7 @@ class FactorModel:
         self.lindex, self.gindex = lindex, gindex
         self.W = W
         self._cols = {}
+        self._padded = None
 
     def lang_vector(self, names) -> np.ndarray:
         ix = [self.lindex.ix[n] for n in names if n in self.lindex.ix]
@@ -45,9 +46,12 @@ class FactorModel:
         of the indexes in subset (HDCG: the other symbols are not evaluated
         at all). The static part is the same for every set of children a
         phrase's beam offers, so it is computed once, here."""
-        a = np.append(self.W[lang_ix].sum(axis=0), 0.0)     # (nG + 1,): last is "no feature"
+        if self._padded is None:      # W with the "no feature" column of feature tables, zero
+            self._padded = np.hstack([self.W, np.zeros((len(self.W), 1))])
+        # np.add.reduce is what .sum calls, without its Python wrapper
+        a = np.add.reduce(self._padded[lang_ix], axis=0)                 # (nG + 1,)
         feat = space.feature_table(len(self.gindex))
-        static = a[feat if subset is None else feat[subset]].sum(axis=1)
+        static = np.add.reduce(a[feat if subset is None else feat[subset]], axis=1)
         columns = self.columns(space)
 
         def logits(children) -> np.ndarray:

@@ -76,6 +76,25 @@ def strip_annotation(tree: Tree) -> Tree:
     return Tree(label, [strip_annotation(c) for c in tree.children])
 
 
+def _runs(parents: np.ndarray):
+    """Rules sorted by parent: the parents, and (where each parent's run
+    starts, the run of each rule, the rule indexes) for _best_per_parent."""
+    labels, starts = np.unique(parents, return_index=True)
+    return labels, (starts, np.searchsorted(labels, parents), np.arange(len(parents)))
+
+
+def _best_per_parent(v: np.ndarray, runs, floor: float):
+    """v (cells, rules): for every cell and parent whose best rule scores
+    above floor, (cell, parent position, the first rule of the best score,
+    that score), as a per-cell loop over the rules in order keeping strict
+    improvements would choose."""
+    starts, run, ids = runs
+    best = np.maximum.reduceat(v, starts, axis=1)                          # (C, P)
+    first = np.minimum.reduceat(np.where(v == best[:, run], ids, len(ids)), starts, axis=1)
+    c, q = np.nonzero(best > floor)
+    return c, q, first[c, q], best[c, q]
+
+
 @dataclass
 class Parse:
     tree: Tree
@@ -109,11 +128,8 @@ class Grammar:
         self.uA = np.array([ix[a] for (a, _), _ in urules], dtype=np.int64)
         self.uB = np.array([ix[b] for (_, b), _ in urules], dtype=np.int64)
         self.uP = np.array([math.log(n / lhs[a]) for (a, _), n in urules])
-        # the rules of each parent are one run of bA: where the runs start,
-        # and each rule's run, for the per-parent best rule in _parse
-        self._parents, self._starts = np.unique(self.bA, return_index=True)
-        self._segment = np.searchsorted(self._parents, self.bA)
-        self._rule_ids = np.arange(len(self.bA))
+        self._parents, self._binary_runs = _runs(self.bA)
+        self._unary_parents, self._unary_runs = _runs(self.uA)
         self.is_phrase = np.array([not (l in self.lexicon.tag_count) and not l.startswith("@") for l in labels])
         self.root = ix.get("S", 0)
         self.backoff = Grammar(trees, annotated=False) if annotated else None
@@ -160,18 +176,12 @@ class Grammar:
             J = I + length
             ks = I[:, None] + np.arange(1, length)                          # (C, K)
             cand = score[I[:, None], ks][:, :, self.bB] + score[ks, J[:, None]][:, :, self.bC] + self.bP
-            kbest = cand.argmax(axis=1)                                     # (C, R)
-            v = np.take_along_axis(cand, kbest[:, None, :], axis=1)[:, 0, :]
-            # per parent, the best rule, the first of equals (rules are sorted by parent)
-            vals = np.maximum.reduceat(v, self._starts, axis=1)            # (C, P)
-            first = np.where(v == vals[:, self._segment], self._rule_ids, len(self.bP))
-            best_rule = np.minimum.reduceat(first, self._starts, axis=1)
-            c, q = np.nonzero(vals > NEG / 2)
-            i, j, a, r = I[c], J[c], self._parents[q], best_rule[c, q]
-            score[i, j, a] = vals[c, q]
+            c, q, best_rule, vals = _best_per_parent(np.maximum.reduce(cand, axis=1), self._binary_runs, NEG / 2)
+            i, j, a = I[c], J[c], self._parents[q]
+            score[i, j, a] = vals
             kind[i, j, a] = 2
-            ptr[i, j, a] = r
-            split[i, j, a] = ks[c, kbest[c, r]]
+            ptr[i, j, a] = best_rule
+            split[i, j, a] = ks[c, cand[c, :, best_rule].argmax(axis=1)]     # the first best split
             self._unary(score, kind, ptr, I, J)
         if n and score[0, n, self.root] > NEG / 2:
             tree = debinarize(self._build(words, kind, ptr, split, 0, n, self.root))
@@ -179,7 +189,8 @@ class Grammar:
         return self._partial(words, score, kind, ptr, split)
 
     def _unary(self, score, kind, ptr, I, J):
-        """Unary closure of the cells (I[c], J[c]), two rounds."""
+        """Unary closure of the cells (I[c], J[c]), two rounds; in a round,
+        of the rules of a label that beat its score, the best."""
         if not len(self.uA):
             return
         for _ in range(2):
@@ -188,13 +199,11 @@ class Grammar:
             better = cand > cell[:, self.uA] + 1e-12
             if not better.any():
                 return
-            for r in np.nonzero(better.any(axis=0))[0]:       # few: unary rules are few
-                a = self.uA[r]
-                # a rule of a label another rule just raised must beat its new score
-                up = better[:, r] & (cand[:, r] > score[I, J, a])
-                score[I[up], J[up], a] = cand[up, r]
-                kind[I[up], J[up], a] = 3
-                ptr[I[up], J[up], a] = r
+            c, q, r, vals = _best_per_parent(np.where(better, cand, -np.inf), self._unary_runs, -np.inf)
+            i, j, a = I[c], J[c], self._unary_parents[q]
+            score[i, j, a] = vals
+            kind[i, j, a] = 3
+            ptr[i, j, a] = r
 
     def _build(self, words, kind, ptr, split, i, j, a, depth=0) -> Tree:
         label = self.labels[a]
