@@ -76,25 +76,6 @@ def strip_annotation(tree: Tree) -> Tree:
     return Tree(label, [strip_annotation(c) for c in tree.children])
 
 
-def _runs(parents: np.ndarray):
-    """Rules sorted by parent: the parents, and (where each parent's run
-    starts, the run of each rule, the rule indexes) for _best_per_parent."""
-    labels, starts = np.unique(parents, return_index=True)
-    return labels, (starts, np.searchsorted(labels, parents), np.arange(len(parents)))
-
-
-def _best_per_parent(v: np.ndarray, runs, floor: float):
-    """v (cells, rules): for every cell and parent whose best rule scores
-    above floor, (cell, parent position, the first rule of the best score,
-    that score), as a per-cell loop over the rules in order keeping strict
-    improvements would choose."""
-    starts, run, ids = runs
-    best = np.maximum.reduceat(v, starts, axis=1)                          # (C, P)
-    first = np.minimum.reduceat(np.where(v == best[:, run], ids, len(ids)), starts, axis=1)
-    c, q = np.nonzero(best > floor)
-    return c, q, first[c, q], best[c, q]
-
-
 @dataclass
 class Parse:
     tree: Tree
@@ -128,8 +109,11 @@ class Grammar:
         self.uA = np.array([ix[a] for (a, _), _ in urules], dtype=np.int64)
         self.uB = np.array([ix[b] for (_, b), _ in urules], dtype=np.int64)
         self.uP = np.array([math.log(n / lhs[a]) for (a, _), n in urules])
-        self._parents, self._binary_runs = _runs(self.bA)
-        self._unary_parents, self._unary_runs = _runs(self.uA)
+        # the same rules for the sparse chart: binary by left child, unary, in rule order
+        self._by_left = {}
+        for r, (a, b, c, lp) in enumerate(zip(self.bA.tolist(), self.bB.tolist(), self.bC.tolist(), self.bP.tolist())):
+            self._by_left.setdefault(b, []).append((r, c, a, lp))
+        self._unary_rules = list(enumerate(zip(self.uA.tolist(), self.uB.tolist(), self.uP.tolist())))
         self.is_phrase = np.array([not (l in self.lexicon.tag_count) and not l.startswith("@") for l in labels])
         self.root = ix.get("S", 0)
         self.backoff = Grammar(trees, annotated=False) if annotated else None
@@ -157,53 +141,65 @@ class Grammar:
         return p
 
     def _parse(self, words: list[str]) -> Parse:
+        """Viterbi CKY over a sparse chart: a cell holds about one label, so
+        cells are dicts label -> score, filled in Python with the dense
+        chart's arithmetic ((left + right) + rule), its ties (of the rules
+        of a parent the first best, of its splits the first) and its unary
+        closure; the arrays the tree is read from are written at the end."""
         n, N = len(words), len(self.labels)
-        score = np.full((n + 1, n + 1, N), NEG)
+        chart, back = {}, {}          # (i, j) -> {label: score}, {label: [kind, rule, split]}
+        for i, w in enumerate(words):
+            cell, bp = chart[i, i + 1], back[i, i + 1] = {}, {}
+            for tag, lp in self.lexicon.tag_scores(w).items():
+                if tag in self.index:
+                    cell[self.index[tag]] = lp
+                    bp[self.index[tag]] = [1, 0, 0]
+            self._unary(cell, bp)
+        for length in range(2, n + 1):
+            for i in range(0, n - length + 1):
+                j = i + length
+                best = {}                                     # parent -> (score, rule, split)
+                for k in range(i + 1, j):
+                    right = chart[k, j]
+                    for b, lb in chart[i, k].items():
+                        for r, c, a, lp in self._by_left.get(b, ()):
+                            rc = right.get(c)
+                            if rc is None:
+                                continue
+                            v = lb + rc + lp
+                            cur = best.get(a)
+                            if cur is None or v > cur[0] or (v == cur[0] and (r, k) < cur[1:]):
+                                best[a] = (v, r, k)
+                chart[i, j] = {a: v for a, (v, _, _) in best.items()}
+                back[i, j] = {a: [2, r, k] for a, (_, r, k) in best.items()}
+                self._unary(chart[i, j], back[i, j])
         # backpointers: kind 1 lexical, 2 binary (rule, split), 3 unary (rule)
+        score = np.full((n + 1, n + 1, N), NEG)
         kind = np.zeros((n + 1, n + 1, N), dtype=np.int8)
         ptr = np.zeros((n + 1, n + 1, N), dtype=np.int64)
         split = np.zeros((n + 1, n + 1, N), dtype=np.int64)
-        for i, w in enumerate(words):
-            for tag, lp in self.lexicon.tag_scores(w).items():
-                if tag in self.index:
-                    score[i, i + 1, self.index[tag]] = lp
-                    kind[i, i + 1, self.index[tag]] = 1
-        self._unary(score, kind, ptr, np.arange(n), np.arange(1, n + 1))
-        # the cells of one length depend only on shorter ones: each length
-        # is filled at once, (cells, splits, rules) arrays
-        for length in range(2, n + 1):
-            I = np.arange(0, n - length + 1)
-            J = I + length
-            ks = I[:, None] + np.arange(1, length)                          # (C, K)
-            cand = score[I[:, None], ks][:, :, self.bB] + score[ks, J[:, None]][:, :, self.bC] + self.bP
-            c, q, best_rule, vals = _best_per_parent(np.maximum.reduce(cand, axis=1), self._binary_runs, NEG / 2)
-            i, j, a = I[c], J[c], self._parents[q]
-            score[i, j, a] = vals
-            kind[i, j, a] = 2
-            ptr[i, j, a] = best_rule
-            split[i, j, a] = ks[c, cand[c, :, best_rule].argmax(axis=1)]     # the first best split
-            self._unary(score, kind, ptr, I, J)
-        if n and score[0, n, self.root] > NEG / 2:
+        at = tuple(np.array([(i, j, a) for (i, j), cell in chart.items() for a in cell], dtype=np.int64).reshape(-1, 3).T)
+        score[at] = [v for cell in chart.values() for v in cell.values()]
+        kind[at], ptr[at], split[at] = np.array([x for (i, j), cell in chart.items() for x in
+                                                 (back[i, j][a] for a in cell)], dtype=np.int64).reshape(-1, 3).T
+        if n and self.root in chart[0, n]:
             tree = debinarize(self._build(words, kind, ptr, split, 0, n, self.root))
             return Parse(tree, True, [], float(score[0, n, self.root]))
         return self._partial(words, score, kind, ptr, split)
 
-    def _unary(self, score, kind, ptr, I, J):
-        """Unary closure of the cells (I[c], J[c]), two rounds; in a round,
-        of the rules of a label that beat its score, the best."""
-        if not len(self.uA):
-            return
+    def _unary(self, cell: dict, bp: dict):
+        """Unary closure of one cell, two rounds; in a round the rules are
+        scored on the cell as it was, then applied in order where they beat
+        the label's score (an unscored child scores NEG: never better)."""
         for _ in range(2):
-            cell = score[I, J]                                              # (C, N)
-            cand = cell[:, self.uB] + self.uP
-            better = cand > cell[:, self.uA] + 1e-12
-            if not better.any():
+            better = [(r, a, cell[b] + lp) for r, (a, b, lp) in self._unary_rules
+                      if b in cell and cell[b] + lp > cell.get(a, NEG) + 1e-12]
+            if not better:
                 return
-            c, q, r, vals = _best_per_parent(np.where(better, cand, -np.inf), self._unary_runs, -np.inf)
-            i, j, a = I[c], J[c], self._unary_parents[q]
-            score[i, j, a] = vals
-            kind[i, j, a] = 3
-            ptr[i, j, a] = r
+            for r, a, v in better:
+                if v > cell.get(a, NEG):
+                    cell[a] = v
+                    bp.setdefault(a, [0, 0, 0])[:2] = [3, r]
 
     def _build(self, words, kind, ptr, split, i, j, a, depth=0) -> Tree:
         label = self.labels[a]
