@@ -4,6 +4,7 @@ labelling every decision. The map the policy reasons over is the true map
 (one sample) and the test itself publishes the behaviour the language
 process would infer, so this exercises the learning loop alone."""
 import numpy as np
+import pytest
 
 from procs import channels
 from procs.planner.dagger import DaggerParams, dagger, plot_learning_curve
@@ -91,3 +92,16 @@ def test_expert_prefers_progress_to_a_short_step_back():
     assert 1.5 + back < 6.0 + into                     # the bare criterion would step back
     assert expert.label(actions, chair, step, None, final=True) == 2
     assert Expert(world, direction, min_progress_m=np.inf).label(actions, chair, step, None, final=True) == 1
+
+
+def test_expert_cost_to_go_leads_where_it_counts_as_arrived():
+    """Just inside the kitchen door the chair has not arrived (odometry
+    drift would leave it in the doorway), so the cost-to-go is not 0 there:
+    it is where arrival holds, arrive_inset_m in."""
+    world = load_world("paper_office")
+    d = next(d for d in load_directions([CORPUS_DIR / "paper_office.yaml"], {}) if d.id == "po-01")
+    e = Expert(world, d)
+    door, deep = np.array([22.0, 2.6]), np.array([21.0, 3.8])       # the kitchen spans y 2.4 to 7.4
+    assert world.region_by_id("kitchen_1").contains(*door) and not e.arrived(door)
+    assert e.cost_to_go(door)[0] == pytest.approx(e.inset - 0.2, abs=0.15)
+    assert e.arrived(deep) and e.cost_to_go(deep)[0] == 0.0

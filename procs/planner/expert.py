@@ -34,7 +34,15 @@ class Expert:
         self._goal_cells = np.flatnonzero(mask.ravel())
         if not len(self._goal_cells):
             raise ValueError(f"{direction.source}: goal {direction.goal} has no free cell in {world.name}")
-        self._fields = {None: distances_from(self.grid, self._goal_cells, with_paths=False).dist}
+        self._fields = {}
+        kind, gid = next(iter(direction.goal.items()))
+        # A region goal's cost-to-go leads where arrived() holds (arrive_inset_m
+        # inside), not to its edge: at the edge every action the mapper's grid
+        # offers may lead away, and the chair stood in the doorway of its goal.
+        if kind == "region" and len(self.grid.cells_in_polygon(world.region_by_id(gid).polygon, self.inset)):
+            self._fields[None] = self._field(gid)
+        else:
+            self._fields[None] = distances_from(self.grid, self._goal_cells, with_paths=False).dist
 
     # -- targets ---------------------------------------------------------------
     def target_region(self, step_type: str | None, final: bool) -> str | None:
