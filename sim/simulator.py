@@ -34,7 +34,7 @@ import numpy as np
 from chairlcm import tag_detection_list_t
 
 from drivers.can_motor import protocol
-from drivers.can_motor.driver import pose_message
+from drivers.can_motor.driver import encode_pose
 
 from procs import channels
 from procs.chairspec import load_chair_spec
@@ -58,19 +58,6 @@ KINEMATIC_LIDAR = (10.0, 1.0)
 KINEMATIC_HZ = 50.0
 CONTACT_HZ = 20.0          # wall-contact checks per second (a collision is counted once per touch)
 TAG_SET_HZ = 10.0
-
-
-class Encoded:
-    """A message already encoded, published as such (Bus.publish asks the
-    message for encode()): for the messages the simulator packs itself,
-    byte for byte as their lcm-gen classes would."""
-    __slots__ = ("data",)
-
-    def __init__(self, data: bytes):
-        self.data = data
-
-    def encode(self) -> bytes:
-        return self.data
 
 
 def world_or_exit(name) -> World:
@@ -241,7 +228,7 @@ class Simulator(Process):
         self.chair.step(1.0 / KINEMATIC_HZ, target.v if target.enabled else 0.0,
                         target.omega if target.enabled else 0.0, stop_now=target.stop_now)
         self.counts["collisions"] += self.chair.collisions - before
-        self.publish(channels.POSE, pose_message(self.clock.now_us(), *self.chair.odom, self.chair.v, self.chair.omega))
+        self.publish(channels.POSE, encode_pose(self.clock.now_us(), *self.chair.odom, self.chair.v, self.chair.omega))
 
     # -- physics ---------------------------------------------------------------
     def physics_step(self) -> None:
@@ -264,12 +251,12 @@ class Simulator(Process):
         else:
             lin, ang = self.physics.velocity()
             v, omega = lin[0] * math.cos(pose[2]) + lin[1] * math.sin(pose[2]), ang[2]
-        self.publish(channels.SIM_GROUND_TRUTH, pose_message(self.clock.now_us(), *pose, v, omega))
+        self.publish(channels.SIM_GROUND_TRUTH, encode_pose(self.clock.now_us(), *pose, v, omega))
 
     def publish_scan(self, lidar) -> None:
         ranges = scan(lidar, self.lidar_casters[lidar.channel], self.true_pose(), self.rng_lidar)
         self.counts["scans"] += 1
-        self.publish(lidar.channel, Encoded(encode_scan(self.clock.now_us(), ranges, lidar)))
+        self.publish(lidar.channel, encode_scan(self.clock.now_us(), ranges, lidar))
 
     def publish_images(self) -> None:
         utime = self.clock.now_us()

@@ -6,7 +6,8 @@ kinematic chair relies on), and the kinematic chair's bounded collision
 checks against evaluating the footprint at every step; a published scan
 (noise and clamps in C, ranges packed by numpy) against numpy's
 whole-array definition and lcm-gen's encoding, bit for bit; the
-composition's CAN bus against python-can's virtual bus."""
+composition's CAN bus against python-can's virtual bus; poses packed in
+one struct against pose_t's encoding."""
 import math
 from dataclasses import replace
 
@@ -20,6 +21,7 @@ from sim.compose import CompositionCanBus
 from sim.floorgrid import build_grid
 from sim.kinematic import LIPSCHITZ, KinematicChair
 from chairlcm import planar_lidar_t
+from drivers.can_motor.driver import encode_pose, pose_message
 from sim.lidar import encode_scan, lidars_from_spec, scan
 from sim.raycast2d import SegmentCaster, solid_outlines
 from sim.world import load_world
@@ -285,3 +287,13 @@ def test_composition_can_bus_delivers_as_python_cans_virtual_bus():
         for bus in ours + theirs:
             bus.shutdown()
     assert link == []
+
+
+def test_packed_poses_are_pose_t_encoded():
+    rng = np.random.default_rng(2)
+    for _ in range(300):
+        utime = int(rng.integers(0, 1 << 62))
+        x, y, v, omega = rng.normal(0.0, 30.0, 4)
+        yaw = float(rng.uniform(-4.0, 4.0))
+        args = (utime, x, y, yaw, v, omega) if rng.random() < 0.8 else (utime, float(x), float(y), yaw)
+        assert encode_pose(*args) == pose_message(*args).encode()

@@ -12,6 +12,7 @@ configuration file (~/.canrc, can.ini).
 """
 import argparse
 import math
+import struct
 
 import can
 import can.cli
@@ -40,17 +41,31 @@ def describe_error_frame(msg: can.Message) -> str:
     return "CAN error frame: " + (", ".join(classes) or f"id 0x{msg.arbitration_id:x}")
 
 
+def _pose_fields(x: float, y: float, yaw: float, v: float, omega: float) -> tuple:
+    """pose_t's pos, vel, orientation, rotation_rate and accel of a planar pose, flat."""
+    return (float(x), float(y), 0.0, float(v * math.cos(yaw)), float(v * math.sin(yaw)), 0.0,
+            *quat_from_yaw(yaw).tolist(), 0.0, 0.0, float(omega), 0.0, 0.0, 0.0)
+
+
 def pose_message(utime: int, x: float, y: float, yaw: float, v: float = 0.0, omega: float = 0.0) -> pose_t:
     """A planar pose_t: position (m) and heading (rad) in `local`, forward
     speed v (m/s) along the heading and yaw rate omega (rad/s)."""
+    f = _pose_fields(x, y, yaw, v, omega)
     msg = pose_t()
     msg.utime = int(utime)
-    msg.pos = [float(x), float(y), 0.0]
-    msg.vel = [float(v * math.cos(yaw)), float(v * math.sin(yaw)), 0.0]
-    msg.orientation = quat_from_yaw(yaw).tolist()
-    msg.rotation_rate = [0.0, 0.0, float(omega)]
-    msg.accel = [0.0, 0.0, 0.0]
+    msg.pos, msg.vel, msg.orientation = list(f[0:3]), list(f[3:6]), list(f[6:10])
+    msg.rotation_rate, msg.accel = list(f[10:13]), list(f[13:16])
     return msg
+
+
+_POSE_WIRE = struct.Struct(">8sq16d")
+
+
+def encode_pose(utime: int, x: float, y: float, yaw: float, v: float = 0.0, omega: float = 0.0) -> bytes:
+    """pose_message(...).encode(), byte for byte (test), in one struct.pack:
+    the driver publishes POSE at 50 Hz, the simulator SIM_GROUND_TRUTH (and
+    POSE at kinematic) too, and building the pose_t to encode it took 3x as long."""
+    return _POSE_WIRE.pack(pose_t._get_packed_fingerprint(), int(utime), *_pose_fields(x, y, yaw, v, omega))
 
 
 class CanMotorDriver(Process):
@@ -198,7 +213,7 @@ class CanMotorDriver(Process):
 
     def publish_pose(self) -> None:
         odo = self.odometry
-        self.publish(channels.POSE, pose_message(self.clock.now_us(), odo.x, odo.y, odo.yaw, *odo.body_velocity()))
+        self.publish(channels.POSE, encode_pose(self.clock.now_us(), odo.x, odo.y, odo.yaw, *odo.body_velocity()))
 
     def motor_status(self) -> motor_status_t:
         s, c = self.safety, self.controller

@@ -96,7 +96,9 @@ class Bus:
 
     # -- sending -----------------------------------------------------------
     def publish(self, channel: str, msg) -> None:
-        self.lc.publish(channel, msg.encode())
+        """msg: an lcm-gen message, or the bytes its encode() gives (a sender
+        that packs a frequent message itself, as the simulator does)."""
+        self.lc.publish(channel, msg if isinstance(msg, bytes) else msg.encode())
         self.stats.msgs_out += 1
 
     def close(self) -> None:

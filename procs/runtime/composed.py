@@ -7,9 +7,25 @@ from .bus import Bus
 from .clock import SimClock
 
 
+class _MemQueue(lcm.LCM):
+    """LCM on memq:// that counts the messages published into it: a drain
+    that finds nothing published since the queue was last seen empty needs
+    no look at the queue, which memq:// answers through a pipe, a select()
+    system call (2-7 us here) for every process step of the composition."""
+
+    def __init__(self):
+        super().__init__("memq://")
+        self.published = 0
+
+    def publish(self, channel, data):
+        self.published += 1
+        super().publish(channel, data)
+
+
 class Composition:
     def __init__(self, start_us: int = 0, charge_compute: bool | str = False):
-        self.lc = lcm.LCM("memq://")
+        self.lc = _MemQueue()
+        self._quiet_at = 0        # lc.published when the queue was last seen empty
         self.clock = SimClock(start_us, charge_compute=charge_compute)
         self.processes = []
         self._closed = False
@@ -26,17 +42,23 @@ class Composition:
 
     def drain(self) -> int:
         """Deliver every queued message (and those their handlers publish)."""
+        lc = self.lc
+        if lc.published == self._quiet_at:
+            return 0
         n = 0
-        while self.lc.handle_timeout(0) > 0:
+        while True:
+            seen = lc.published
+            if lc.handle_timeout(0) <= 0:
+                self._quiet_at = seen
+                return n
             n += 1
-        return n
 
     def run_until(self, utime: int, stop=None) -> None:
         """Advance the clock to utime, running timers and delivering messages.
         stop(): optional predicate checked after each event; True ends early."""
         self.drain()
         while True:
-            deadline = min((p.next_deadline_us() for p in self.processes), default=utime + 1)
+            deadline = min([p.next_deadline_us() for p in self.processes], default=utime + 1)
             if deadline > utime:
                 break
             self.clock.set_us(deadline)
