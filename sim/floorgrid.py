@@ -48,14 +48,15 @@ class FloorGrid:
 
     def distance_at_xy(self, x: float, y: float) -> float:
         """distance_at for one point, without arrays (the kinematic chair asks every step)."""
-        fx, fy = (x - self.origin[0]) / self.resolution, (y - self.origin[1]) / self.resolution
+        ox, oy = self.origin.tolist()          # floats: numpy scalars cost 3x in this arithmetic
+        fx, fy = (x - ox) / self.resolution, (y - oy) / self.resolution
         c, r = math.floor(fx), math.floor(fy)
         H, W = self.dist.shape
         if not (0 <= c < W - 1 and 0 <= r < H - 1):
             return 0.0
-        fx, fy, d = fx - c, fy - r, self.dist
-        return float((1 - fy) * ((1 - fx) * d[r, c] + fx * d[r, c + 1])
-                     + fy * ((1 - fx) * d[r + 1, c] + fx * d[r + 1, c + 1]))
+        fx, fy, d = fx - c, fy - r, self.dist.item
+        return float((1 - fy) * ((1 - fx) * d(r, c) + fx * d(r, c + 1))
+                     + fy * ((1 - fx) * d(r + 1, c) + fx * d(r + 1, c + 1)))
 
     def cell(self, xy) -> tuple[int, int]:
         ij = np.round((np.asarray(xy, float) - self.origin) / self.resolution).astype(int)

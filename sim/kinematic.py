@@ -118,13 +118,16 @@ class KinematicChair:
         ds = self.v * dt
         if ds == 0.0 and half == 0.0:
             return
-        new = np.array(integrate_odometry(*self.pose, ds - half, ds + half, self.track))
+        # Python floats, not numpy scalars, through the step (the same IEEE
+        # operations, at a third of the cost); the poses stay arrays
+        x, y, yaw = self.pose.tolist()
+        new = integrate_odometry(x, y, yaw, ds - half, ds + half, self.track)
         if not self.allowed(new):
             # the chair does not move into the wall; like a chair scraping along
             # one, it keeps whichever of the travel or the turn is still free
             self.collisions += 1
-            travel = np.array(integrate_odometry(*self.pose, ds, ds, self.track))
-            turn = np.array([*self.pose[:2], wrap_angle(self.pose[2] + 2 * half / self.track)])
+            travel = integrate_odometry(x, y, yaw, ds, ds, self.track)
+            turn = (x, y, wrap_angle(yaw + 2 * half / self.track))
             if ds and self.allowed(travel):
                 new, self.omega, half = travel, 0.0, 0.0
             elif half and self.allowed(turn):
@@ -132,12 +135,12 @@ class KinematicChair:
             else:
                 self.v = self.omega = 0.0
                 return
-        self.pose = new
+        self.pose = np.array(new)
         self.distance += abs(ds)
         n = self.noise
-        e_s, e_y = self.rng.standard_normal(2)       # one call: the same draws as two, in order
+        e_s, e_y = self.rng.standard_normal(2).tolist()   # one call: the same draws as two, in order
         ds_o = ds * (1.0 + n.dist_noise * e_s)
         dyaw_o = self.omega * dt * (1.0 + n.turn_noise * e_y) + self.yaw_bias * abs(ds)
-        x, y, yaw = self.odom
+        x, y, yaw = self.odom.tolist()
         self.odom = np.array([x + ds_o * math.cos(yaw + 0.5 * dyaw_o), y + ds_o * math.sin(yaw + 0.5 * dyaw_o),
                               wrap_angle(yaw + dyaw_o)])
