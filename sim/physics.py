@@ -102,7 +102,7 @@ class PhysicsChair:
         # settle onto the floor
         for _ in range(20):
             pb.stepSimulation()
-        self._pose = None
+        self._pose = self._joint_states = None
         self.stepped_at = None            # clock time (s) of the last step()
 
     def set_wheel_speeds(self, left: float, right: float) -> None:
@@ -115,8 +115,15 @@ class PhysicsChair:
     def step(self, now: float) -> None:
         """One physics step, taken at clock time now (s)."""
         self._step()
-        self._pose = None
+        self._pose = self._joint_states = None
         self.stepped_at = now
+
+    def _wheel_joints(self):
+        """The wheels' joint states of the last step (read once per step: the
+        controller reads them at 100 Hz, twice a step)."""
+        if self._joint_states is None:
+            self._joint_states = self._joints()
+        return self._joint_states
 
     def touching(self) -> bool:
         """The chair's body touches a wall or landmark."""
@@ -142,13 +149,13 @@ class PhysicsChair:
         """Wheel angles (rad) at clock time `at` (s): the last step's, turned
         on at the wheels' speeds to `at`, as an encoder read between two
         physics steps sees the wheels turning (it reads them at 100 Hz)."""
-        (left, w_left, *_), (right, w_right, *_) = self._joints()
+        (left, w_left, *_), (right, w_right, *_) = self._wheel_joints()
         ahead = 0.0 if self.stepped_at is None else at - self.stepped_at
         return left + w_left * ahead, right + w_right * ahead
 
     def wheel_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Wheel angles (rad), angular speeds (rad/s) and motor torques (N m)."""
-        states = self._joints()
+        states = self._wheel_joints()
         return (np.array([s[0] for s in states]), np.array([s[1] for s in states]),
                 np.array([s[3] for s in states]))
 

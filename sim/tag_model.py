@@ -212,11 +212,13 @@ def detect(tag_array: TagArray, rig: CameraRig, chair_pose_true, odom_pose, occl
            rng: np.random.Generator) -> list:
     """tag_detection_t messages for one frame set: sightings from the true
     pose, misses drawn, noise added, world poses from the odometry pose."""
-    odom = body_to_world(odom_pose)
+    odom = None
     out = []
     for s in sightings(tag_array, rig, chair_pose_true, occluder, params):
         if rng.random() >= s.p_detect:
             continue
+        if odom is None:                 # built only when needed: most frame sets see no tag
+            odom = body_to_world(odom_pose)
         out.append(detection_msg(noisy_camera_tag(s, params, rng), s.tag.type, s.camera.channel,
                                  s.camera.mount, odom))
     return out
