@@ -56,21 +56,23 @@ def _top_sets(logits: np.ndarray, beam: int, flips: int = 4):
     Each phrase instead contributes only what deviating from its own best
     set costs (log p(MAP) - log p(set)), and the best tree is the MAP at
     every phrase given its children."""
-    on = logits > 0
+    # array methods, not the np.* functions: the arrays are small, their
+    # Python wrappers would cost more than the work
     base = 0.0
     margin = np.abs(logits)
     k = min(flips, len(logits))
-    unsure = np.argpartition(margin, k - 1)[:k] if k else np.array([], dtype=np.int64)
-    unsure = unsure[np.argsort(margin[unsure], kind="stable")]
+    unsure = margin.argpartition(k - 1)[:k] if k else np.array([], dtype=np.int64)
+    unsure = unsure[margin[unsure].argsort(kind="stable")].tolist()
+    m = margin.tolist()
     costs = [((), base)]
     for n in (1, 2):
-        for combo in itertools.combinations(unsure.tolist(), n):
+        for combo in itertools.combinations(unsure, n):
             cost = 0.0
             for j in combo:
-                cost += float(margin[j])
+                cost += m[j]
             costs.append((combo, base - cost))
     costs.sort(key=lambda x: -x[1])
-    best = frozenset(np.nonzero(on)[0].tolist())
+    best = frozenset((logits > 0).nonzero()[0].tolist())
     return [(best ^ frozenset(combo), c) for combo, c in costs[:beam]]
 
 
@@ -91,7 +93,7 @@ def infer(tree: Tree, space: Space, model: FactorModel, resolve, beam: int = 3,
             rl = rules.scorer(rules.lang_vector(lang), rule_space, named=named)(child_rules)
             factors += len(rule_space)
             active = rl > math.log(rule_threshold / (1 - rule_threshold))
-            rule_sets[id(node)] = frozenset(rule_space.symbols[i] for i in np.nonzero(rl > 0)[0])
+            rule_sets[id(node)] = frozenset(rule_space.symbols[i] for i in (rl > 0).nonzero()[0].tolist())
             subset = space.constructed(~active)
         logits_of = model.scorer(model.lang_vector(lang), space, subset, named)
         combos = [(0.0, ())]

@@ -178,7 +178,7 @@ class Space:
             self._bits = np.left_shift(np.uint64(1), np.arange(len(self.rule_names), dtype=np.uint64))
             self._needs = (self.requires.toarray().astype(np.uint64) * self._bits).sum(axis=1).astype(np.uint64)
         missing = np.bitwise_or.reduce(self._bits[missing_rules])
-        return np.flatnonzero((self._needs & missing) == 0)
+        return ((self._needs & missing) == 0).nonzero()[0]
 
     def __post_init__(self):
         self.index = {s: i for i, s in enumerate(self.symbols)}
@@ -329,14 +329,14 @@ class Space:
             held = self.holds.reshape(E, -1) @ v[b["sub"]:b["sub"] + R * E].astype(np.int64) > 0
             held[-1] = False
             v[b["fits"]:b["fits"] + E] = held
-            fits = set(np.flatnonzero(held).tolist())
+            fits = set(held.nonzero()[0].tolist())
         if objs:
             v[[b["pick"] + e for e in self._pick(objs, head, fits)]] = True
         # row-major nonzero: by feature, then by position
         if subset is None:
-            f, pos = np.nonzero(v[columns.slot])
+            f, pos = v[columns.slot].nonzero()
             return pos, columns.col[f, pos]
-        f, pos = np.nonzero(v[columns.slot[:, subset]])
+        f, pos = v[columns.slot[:, subset]].nonzero()
         return pos, columns.col[f, subset[pos]]
 
 

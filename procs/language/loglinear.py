@@ -32,8 +32,8 @@ class FactorModel:
         self._padded = None
 
     def lang_vector(self, names) -> np.ndarray:
-        ix = [self.lindex.ix[n] for n in names if n in self.lindex.ix]
-        return np.array(sorted(set(ix)), dtype=np.int64)
+        ix = self.lindex.ix
+        return np.array(sorted({ix[n] for n in names if n in ix}), dtype=np.int64)
 
     def columns(self, space: Space) -> dict:
         key = id(space)
