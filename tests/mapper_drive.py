@@ -85,7 +85,7 @@ def feed(f, step: Step) -> None:
     if f.topo.wants_node(x, y, yaw, step.region_type, step.transition):
         f.add_node(x, y, yaw, step.region_type, step.transition, 0.9, step.support)
     if step.seen:
-        f.add_sightings(step.seen, 0.9)
+        f.add_sightings(step.seen, 0.9, (x, y))
 
 
 def paper_office():

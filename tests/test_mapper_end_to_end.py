@@ -125,21 +125,22 @@ def test_entering_the_kitchen_grounds_the_hypothesis(run):
         kitchens = {r.id for r in m.particles[0].regions if r.observed and r.region_type == "kitchen"}
         return sum(p.weight for p in m.particles if kitchens & set(p.grounded_to))
     assert max(grounded(m) for m in after) >= 0.9
+    # the bathroom, seen through its door from the hallway, is in the map too
     types = [r.region_type for r in maps[-1][0].particles[0].regions if r.observed]
-    assert types == ["office", "hallway", "kitchen"]
+    assert sorted(types) == ["bathroom", "hallway", "kitchen", "office"]
 
 
 def test_the_observed_regions_boxes_follow_the_walls(run):
-    """paper_office is rectilinear: the boxes of the office, the hallway and
-    the kitchen lie along its walls (the grid's wall direction), to within
+    """paper_office is rectilinear: the boxes of the office, the hallway,
+    the kitchen and the bathroom (only seen through its door) lie along its walls (the grid's wall direction), to within
     odometry's heading drift, and their centres lie in their rooms. (The
     smallest box of the office's few nodes and tags is 56 degrees off.)"""
     world, maps, _, _, drift = run
     best = max(maps[-1][0].particles, key=lambda p: p.weight)
     boxes = {r.region_type: np.array([local_to_world(world, c) for c in r.extent])
              for r in best.regions if r.observed}
-    assert sorted(boxes) == ["hallway", "kitchen", "office"]
-    rooms = {"office": "office_1", "hallway": "hall_1", "kitchen": "kitchen_1"}
+    assert sorted(boxes) == ["bathroom", "hallway", "kitchen", "office"]
+    rooms = {"office": "office_1", "hallway": "hall_1", "kitchen": "kitchen_1", "bathroom": "bathroom_1"}
     for rtype, box in boxes.items():
         edge = box[1] - box[0]
         off = np.degrees(np.arctan2(edge[1], edge[0])) % 90.0

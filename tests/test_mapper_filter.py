@@ -13,6 +13,7 @@ from procs.mapper.inference import (appearance_likelihood, dp_grounding, effecti
 from procs.mapper.messages import semantic_map_message
 from procs.mapper.relations import RelationModel, relation_likelihood
 from procs.mapper.symbols import HYPOTHESIS_ID_BASE, hypothesis_id, parse_symbol
+from procs.mapper.topology import SIGHTED_ID_BASE
 from procs.vocab import REGION_TYPES, RELATIONS
 
 COMMAND = "po-01"
@@ -109,8 +110,9 @@ def test_entering_the_kitchen_grounds_the_hypothesis_within_two_seconds(model, d
                            if any(a in kitchen_hyp_ids() and b == kitchen[0]
                                   for a, b in zip(p.grounded_from, p.grounded_to)))
             result[step.t] = grounded
-            # the real kitchen's id is that of its first node in every particle
-            assert kitchen[0] == f.topo.regions[kitchen[0]].node_ids[0]
+            # the real kitchen, seen through its door before it was entered, keeps
+            # its sighted id in every particle
+            assert kitchen[0] >= SIGHTED_ID_BASE and f.topo.regions[kitchen[0]].node_ids
 
     run(model, drive, on_step=check)
     assert result, "the drive never entered the kitchen"
@@ -143,7 +145,8 @@ def test_without_annotations_it_is_a_plain_semantic_mapper(model, drive):
     assert msg.nparticles == 1 and msg.particles[0].weight == pytest.approx(1.0)
     for p in msg.particles:
         assert all(r.observed for r in p.regions)
-        assert [r.region_type for r in p.regions] == ["office", "hallway", "kitchen"]
+        # the bathroom, seen through its door from the hallway, is in the map too
+        assert [r.region_type for r in p.regions] == ["office", "hallway", "bathroom", "kitchen"]
         assert sorted(e.relation for e in p.edges) == ["transition", "transition"]
         assert p.ngroundings == 0
     ids = [r.id for r in msg.particles[0].regions]
@@ -256,7 +259,7 @@ def test_bad_input_is_rejected_with_its_name_and_changes_nothing(model, drive):
     with pytest.raises(ValueError, match="garage"):
         f.add_node(1.0, 1.0, 0.0, "garage", True, 0.9, {})
     with pytest.raises(ValueError, match="tag 7"):
-        f.add_sightings([(3, "lab", 0.0, 0.0), (7, "attic", 1.0, 1.0)], 0.9)
+        f.add_sightings([(3, "lab", 0.0, 0.0), (7, "attic", 1.0, 1.0)], 0.9, (2.0, 5.0))
     assert f.seen == {}
     assert f.add_annotations("c9", [(1.0, ["kitchen"])], drive[0].pose)
     assert not f.add_annotations("c9", [(1.0, ["hallway"])], drive[0].pose)   # repeated: ignored
@@ -295,13 +298,15 @@ def test_a_visited_kitchen_is_grounded_only_if_it_fits_the_relation(model, drive
     # the distribution, a kitchen found near the chair rightly favours that reading)
     f = SemanticMapFilter(model, FilterParams(n_particles=100), seed=0)
     for i, step in enumerate(drive):
-        if step.region_id == "hall_1" and step.pose[0] >= 22.0:
+        # before the real kitchen is seen through its door (it would be in the map then)
+        if (step.region_id == "hall_1" and step.pose[0] >= 22.0) or \
+                any(t == "kitchen" for _, t, *_ in step.seen):
             break
         feed(f, step)
         if i == 0:
             f.add_annotations(COMMAND, [(1.0, ["kitchen", "kitchen(down(hallway))"])], step.pose)
     f.add_node(*kitchen_xy, np.pi / 2, "kitchen", True, 0.9, {})
-    kid = max(f.topo.regions)
+    kid = f.topo.node_region[-1]
     assert f.topo.regions[kid].type == "kitchen"
     w = f.weights()
     grounded = w[(f.grounded_to == kid).any(axis=1)].sum()

@@ -130,7 +130,9 @@ def test_the_map_grounds_the_kitchen_and_keeps_ids_across_particles(composed_run
     ids = {r.id for p in early.particles for r in p.regions if not r.observed}
     assert {kit, hall} <= ids
     last = maps[-1]
-    assert [r.region_type for r in last.particles[0].regions if r.observed] == ["office", "hallway", "kitchen"]
+    # the bathroom, seen through its door from the hallway, is in the map too
+    assert sorted(r.region_type for r in last.particles[0].regions if r.observed) == \
+        ["bathroom", "hallway", "kitchen", "office"]
     real_kitchen = next(r.id for r in last.particles[0].regions if r.region_type == "kitchen" and r.observed)
     for p in last.particles:    # observed regions are identical in every particle
         assert [(r.id, r.region_type) for r in p.regions if r.observed] == \

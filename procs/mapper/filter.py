@@ -291,32 +291,51 @@ class SemanticMapFilter:
         nid, rid, is_new = self.topo.add_node(x, y, yaw, region_type, transition, tag_points)
         if rid < 0:
             return nid
-        just_grounded = np.zeros(self.n, bool)
-        if is_new and self.slots:
-            just_grounded = self._ground_observed(rid)
-        if self.edges:
-            self._update_constraints(rid, just_grounded)
+        self._region_changed(rid, is_new)
         if region_type:
             self._reweight_appearance(x, y, TYPE_INDEX[region_type], confidence)
         self._normalise_and_resample()
         return nid
 
-    def add_sightings(self, sightings: list[tuple[int, str, float, float]], confidence: float) -> int:
-        """Regions seen but not entered (tag id, region type, tag x, y): each
-        tag, the first time it is seen, is a region appearance observation
-        at its position (eq. (10) as for the chair's own region), so a
-        hypothesis on top of a room seen through its door loses weight; the
-        tags also keep later placements off that room. Returns how many were new."""
+    def add_sightings(self, sightings: list[tuple[int, str, float, float]], confidence: float,
+                      chair_xy) -> int:
+        """Regions seen but not entered (tag id, region type, tag x, y), seen
+        from chair_xy. Each tag, the first time it is seen, is a region
+        appearance observation at its position (eq. (10) as for the chair's
+        own region), so a hypothesis on top of a room seen through its door
+        loses weight; the tags also keep later placements off that room. A
+        tag of no region of its type in the map makes a sighted region
+        (ObservedTopology.add_sighted: a default-sized box in front of the
+        tag; a tag whose box did not fit is tried at each sighting), which
+        is then treated as a newly visited region: language hypotheses of
+        its type may be grounded to it and the constraints touching it are
+        re-evaluated, so a room seen through its door is in the map before
+        the chair enters it. Returns how many were new."""
         new = [(tid, t, x, y) for tid, t, x, y in sightings if tid not in self.seen]
         for tid, t, _, _ in new:
             if t not in TYPE_INDEX:
                 raise ValueError(f"region sighting of tag {tid}: unknown region type {t!r}")
+        made = False
+        for tid, t, x, y in sightings:
+            rid = self.topo.add_sighted(tid, t, (x, y), chair_xy, self._half(t))
+            if rid is not None:
+                self._region_changed(rid, True)
+                made = True
         for tid, t, x, y in new:
             self.seen[tid] = (TYPE_INDEX[t], float(x), float(y))
             self._reweight_appearance(x, y, TYPE_INDEX[t], confidence)
-        if new:
+        if new or made:
             self._normalise_and_resample()
         return len(new)
+
+    def _region_changed(self, rid: int, is_new: bool) -> None:
+        """An observed region appeared (is_new) or grew: DP-ground a new one to
+        the hypotheses of its type, re-evaluate the constraints touching it."""
+        just_grounded = np.zeros(self.n, bool)
+        if is_new and self.slots:
+            just_grounded = self._ground_observed(rid)
+        if self.edges:
+            self._update_constraints(rid, just_grounded)
 
     def _reweight_appearance(self, x: float, y: float, kind: int, confidence: float) -> None:
         if not self.slots:
@@ -327,12 +346,12 @@ class SemanticMapFilter:
             self.params.appearance_edge_m, self.params.v_max, self.params.epsilon))
 
     def _ground_observed(self, rid: int) -> np.ndarray:
-        """A newly visited region may be one language hypothesised: DP over the
-        particle's live hypotheses of its type, compatible by place (a
-        Gaussian of the distance with variance grounding_sigma_m^2 plus the
-        hypothesis' own, relative to one of grounding_sigma_m alone) and by
-        the relations the hypothesis is the figure of (their likelihood for
-        the visited region). Its concentration is visit_alpha, small as
+        """A newly visited (or sighted) region may be one language
+        hypothesised: DP over the particle's live hypotheses of its type,
+        compatible by place (a Gaussian of the distance with variance
+        grounding_sigma_m^2 plus the hypothesis' own, relative to one of
+        grounding_sigma_m alone) and by the relations the hypothesis is the
+        figure of (their likelihood for the region). Its concentration is visit_alpha, small as
         dp_alpha by default: the hallway the chair enters is most likely the
         hallway that was mentioned (at 1.0 a third of the particles kept a
         phantom hallway in paper_office). Returns the particles that grounded one."""
@@ -345,7 +364,8 @@ class SemanticMapFilter:
             return grounded
         table = self._table()
         compat = np.zeros((self.n, len(cols)))
-        xy = np.asarray(reg.points[0])
+        # where the chair entered it; a region only sighted, its box's centre
+        xy = np.asarray(reg.points[0] if reg.node_ids else reg.center)
         for j, k in enumerate(cols):
             sd = np.maximum(signed_distance(xy, self.hc[:, k], self.ha[:, k], self.hh[:, k]), 0.0)
             var = p.grounding_sigma_m ** 2 + self.hs[:, k] ** 2

@@ -4,7 +4,8 @@ occupancy grid. No algorithm here.
     POSE                  latest chair pose (the pose of the next node); nodes in no
                           region while REGION_OBSERVATION is silent
     TAG_DETECTIONS        world positions of region tags (a region's wall samples)
-    REGION_OBSERVATION    a filter step at each new node; sightings of other regions
+    REGION_OBSERVATION    a filter step at each new node; sightings of other regions (regions
+                          of the map once seen, from the chair's pose)
     LANGUAGE_ANNOTATIONS  annotations as observations (once per command)
     LIDAR_FRONT/REAR      occupancy grid, at most lidar_hz scans per scanner; its wall
                           direction orients the observed regions' boxes
@@ -106,7 +107,7 @@ class Mapper(Process):
             self.counts["nodes"] += 1
         if msg.nseen:
             f.add_sightings([(int(s.tag_id), s.region_type, float(s.pos[0]), float(s.pos[1]))
-                             for s in msg.seen], float(msg.confidence))
+                             for s in msg.seen], float(msg.confidence), (x, y))
 
     def on_annotations(self, _chan, msg) -> None:
         if self.pose is None:

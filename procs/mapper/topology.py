@@ -13,12 +13,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import wrap_angle
-from .geometry import box_from_points, signed_distance
+from .geometry import box_from_points, box_gap, rotate, signed_distance, to_box_frame
+
+#: a sighted region's id is SIGHTED_ID_BASE + its order of sighting (0, 1, ...): above
+#: any node id (a node every 0.75 m: 375 km of driving) and below the hypotheses' 10^6
+SIGHTED_ID_BASE = 500_000
 
 
 @dataclass
 class ObservedRegion:
-    id: int                  # the id of the node that started it
+    id: int                  # the id of the node that started it, or a sighted id (SIGHTED_ID_BASE)
     type: str
     node_ids: list = field(default_factory=list)
     points: list = field(default_factory=list)   # node positions and its wall tags
@@ -44,6 +48,9 @@ class TopologyParams:
     region_pad_m: float = 0.75       # a region's box reaches this far past its nodes (not its wall tags)
     revisit_margin_m: float = 0.5    # a transition into a visited region's box joins it
     tag_reach_m: float = 8.0         # wall tags farther than this from the chair are not used
+    sighting_join_m: float = 1.5     # a sighted tag this close to a region of its type is of that region
+    sighting_clear_m: float = 0.3    # a sighted region's box stays this far from the chair
+    sighting_min_scale: float = 0.25  # ... clipped at most to this fraction of its chair-side extent
 
 
 class ObservedTopology:
@@ -58,6 +65,7 @@ class ObservedTopology:
         self.current_region: int = -1
         self.path_length_m = 0.0
         self.wall_axis: float | None = None    # the building's wall direction (rad), when known
+        self.sighted_tags: set[int] = set()    # tags that made or joined a region by a sighting
 
     def set_wall_axis(self, axis: float | None) -> None:
         """The building's wall direction from the occupancy grid (None: not
@@ -69,7 +77,8 @@ class ObservedTopology:
             return
         self.wall_axis = axis
         for r in self.regions.values():
-            if r.id == self.current_region or (r.axis is None and axis is not None):
+            # a region only sighted has one tag, no nodes: its placed box is all it has
+            if r.node_ids and (r.id == self.current_region or (r.axis is None and axis is not None)):
                 r.refit(self.params.region_pad_m, axis)
 
     def current_type(self) -> str:
@@ -96,9 +105,10 @@ class ObservedTopology:
         """Add the motion node and place it in a region (eq. (5)'s proposal
         for observations): no transition, it joins and grows the current
         region; a transition (or a change of observed type), it joins a
-        visited region of that type whose box contains it, or starts a new
-        region with the node's id. region_type "" means unknown (no
-        observation, or the observer has seen no tag yet): the node belongs
+        visited region of that type whose box contains it (or a sighted one
+        holding a tag of tag_points), or starts a new region with the node's
+        id. region_type "" means unknown (no observation, or the observer
+        has seen no tag yet): the node belongs
         to no region (region id -1) and grows none. Returns (node id, region
         id, whether the region is new)."""
         nid = len(self.node_ids)
@@ -111,7 +121,7 @@ class ObservedTopology:
         changed = bool(region_type) and (cur is None or transition or cur.type != region_type)
         new = False
         if changed:
-            rid = self._visited_region_at(x, y, region_type)
+            rid = self._visited_region_at(x, y, region_type, tag_points)
             if rid is None:
                 rid, new = nid, True
                 self.regions[rid] = ObservedRegion(rid, region_type)
@@ -136,10 +146,58 @@ class ObservedTopology:
         self.node_region.append(region.id)
         return nid, region.id, new
 
-    def _visited_region_at(self, x, y, region_type):
+    def add_sighted(self, tag_id: int, region_type: str, tag_xy, chair_xy, half) -> int | None:
+        """A region seen but not entered, from one of its tags: a box of half
+        extents half (long, short) in front of the tag on the chair's side
+        (sighted_box), unless the tag is of a region of its type already in
+        the map (one of its tags, within sighting_join_m of its box, or the
+        box would overlap it: then a region only sighted takes the tag as a
+        wall sample for when it is entered). Returns the new region's id, or
+        None (the tag made or joined one before, it is of a region known, or
+        there is no room for the box: then it is tried again at its next
+        sighting)."""
+        if tag_id in self.sighted_tags:
+            return None
+        p = self.params
+        tag = np.asarray(tag_xy, float)
+        same = [r for r in (self.regions[k] for k in sorted(self.regions)) if r.type == region_type]
+        for r in same:
+            if tag_id in r.tag_ids or signed_distance(tag, r.center, r.angle, r.half) <= p.sighting_join_m:
+                self._take_tag(r, tag_id, tag)
+                return None
+        cur = self.regions.get(self.current_region)
+        box = sighted_box(tag, chair_xy, half, self.wall_axis,
+                          None if cur is None else (cur.center, cur.angle, cur.half),
+                          p.sighting_clear_m, p.sighting_min_scale)
+        if box is None:
+            return None
+        for r in same:
+            if _overlap(box, (r.center, r.angle, r.half)):
+                self._take_tag(r, tag_id, tag)
+                return None
+        self.sighted_tags.add(tag_id)
+        rid = SIGHTED_ID_BASE + sum(1 for k in self.regions if k >= SIGHTED_ID_BASE)
+        self.regions[rid] = ObservedRegion(rid, region_type, points=[(float(tag[0]), float(tag[1]))],
+                                           on_wall=[True], tag_ids={tag_id}, center=box[0],
+                                           angle=box[1], half=box[2], axis=self.wall_axis)
+        return rid
+
+    def _take_tag(self, region: ObservedRegion, tag_id: int, tag: np.ndarray) -> None:
+        self.sighted_tags.add(tag_id)
+        if not region.node_ids and tag_id not in region.tag_ids:
+            region.tag_ids.add(tag_id)
+            region.points.append((float(tag[0]), float(tag[1])))
+            region.on_wall.append(True)
+
+    def _visited_region_at(self, x, y, region_type, tag_points):
+        """The region of this type the chair entered again: its box contains
+        the node, or (a region only sighted, whose box is a guess) it holds
+        one of the tags supporting the chair's region now."""
         for r in self.regions.values():
-            if r.type == region_type and r.id != self.current_region and \
-                    signed_distance(np.array([x, y]), r.center, r.angle, r.half) <= self.params.revisit_margin_m:
+            if r.type != region_type or r.id == self.current_region:
+                continue
+            inside = signed_distance(np.array([x, y]), r.center, r.angle, r.half) <= self.params.revisit_margin_m
+            if inside or (not r.node_ids and not r.tag_ids.isdisjoint(tag_points)):
                 return r.id
         return None
 
@@ -156,3 +214,53 @@ class ObservedTopology:
         """Std of an observed region's centre: odometry drift of ~1 % of the
         path driven, plus the spread of a region's samples."""
         return 0.2 + 0.01 * self.path_length_m
+
+
+def _overlap(a, b) -> bool:
+    """Whether boxes a and b (center, angle, half) overlap (either's samples inside the other)."""
+    return bool(min(box_gap(*a, *b), box_gap(*b, *a)) < 0.0)
+
+
+def sighted_box(tag_xy, chair_xy, half, axis: float | None, keep_out, clear_m: float,
+                min_scale: float, steps: int = 16):
+    """The box of a room seen through its door from one of its tags. A tag is
+    seen from its front, so the room lies on the chair's side of it: the
+    centre half a depth (the short half extent) from the tag towards the
+    chair, the long side across the line of sight, along the building's wall
+    direction axis (or its perpendicular) when known. The box's extents on
+    the chair's side of the tag are then shrunk together (1 down to
+    min_scale, in steps) until it keeps clear_m from the chair and does not
+    overlap keep_out (the region the chair is in: center, angle, half; or
+    None). Returns (center, angle, half), or None if no scale fits."""
+    tag, chair = np.asarray(tag_xy, float), np.asarray(chair_xy, float)
+    view = chair - tag
+    dist = float(np.hypot(*view))
+    if dist < 1e-6:
+        return None
+    u = view / dist
+    across = float(np.arctan2(u[1], u[0])) + np.pi / 2
+    if axis is not None:
+        options = np.array([axis, axis + np.pi / 2])
+        angle = float(options[np.argmin(np.abs(np.sin(options - across)))])
+    else:
+        angle = across
+    half = np.sort(np.asarray(half, float))[::-1]
+    local = to_box_frame(tag + half[1] * u, tag, angle)      # centre, tag at the origin
+    lo, hi = local - half, local + half
+    towards = to_box_frame(chair, tag, angle) > 0.0
+    s = np.linspace(1.0, min_scale, steps)[:, None]
+    lo_s, hi_s = np.where(towards, lo, lo * s), np.where(towards, hi * s, hi)
+    centers = tag + rotate((lo_s + hi_s) / 2, angle)
+    halves = (hi_s - lo_s) / 2
+    ok = signed_distance(chair, centers, angle, halves) >= clear_m
+    if keep_out is not None:
+        kc, ka, kh = (np.asarray(x, float) for x in keep_out)
+        ok &= np.minimum(box_gap(centers, angle, halves, kc, ka, kh),
+                         box_gap(kc, ka, kh, centers, angle, halves)) >= 0.0
+    if not ok.any():
+        return None
+    i = int(np.argmax(ok))
+    center, h = centers[i], halves[i]
+    if h[1] > h[0]:
+        h, angle = h[::-1].copy(), angle + np.pi / 2
+    return center, float(np.arctan2(np.sin(angle), np.cos(angle))), h

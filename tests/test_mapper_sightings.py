@@ -1,0 +1,146 @@
+"""Rooms seen through their doors but not entered become regions of the map
+(sighted regions), in paper_office: a kitchen seen from the hallway is in
+the map before the chair enters it, language's kitchen is grounded to it,
+and entering it joins it."""
+import numpy as np
+import pytest
+
+from mapper_drive import PAPER_OFFICE_ROUTE, feed, observe_drive, paper_office
+from procs.mapper.filter import FilterParams, SemanticMapFilter
+from procs.mapper.geometry import box_gap, signed_distance
+from procs.mapper.messages import semantic_map_message
+from procs.mapper.relations import RelationModel
+from procs.mapper.symbols import HYPOTHESIS_ID_BASE
+from procs.mapper.topology import SIGHTED_ID_BASE, sighted_box
+
+KITCHEN = (20.0, 24.0, 2.4, 7.4)     # the true kitchen of paper_office: x0, x1, y0, y1
+
+
+@pytest.fixture(scope="module")
+def model():
+    return RelationModel.load()
+
+
+@pytest.fixture(scope="module")
+def world():
+    return paper_office()
+
+
+@pytest.fixture(scope="module")
+def drive(world):
+    return observe_drive(world, PAPER_OFFICE_ROUTE)
+
+
+def in_hallway(model, world, chair_x, wall_axis=0.0):
+    """A filter whose chair drove the hallway from x = 4 to chair_x (y = 1.2),
+    its hallway tags supporting it, the grid's wall direction known."""
+    f = SemanticMapFilter(model, FilterParams(n_particles=100), seed=0)
+    f.topo.set_wall_axis(wall_axis)
+    tags = {t.id: tuple(t.at) for t in world.region_by_id("hall_1").tags}
+    for i, x in enumerate(np.arange(4.0, chair_x + 0.01, 0.75)):
+        f.add_node(x, 1.2, 0.0, "hallway", i == 0, 0.9, tags)
+    return f
+
+
+def kitchen_tag(world, tag_id):
+    tag = next(t for t in world.region_by_id("kitchen_1").tags if t.id == tag_id)
+    return float(tag.at[0]), float(tag.at[1])
+
+
+@pytest.mark.parametrize("tag_id", [0, 1])
+@pytest.mark.parametrize("wall_axis", [0.0, None])
+def test_a_kitchen_seen_from_the_hallway_is_a_region_in_front_of_its_tag(model, world, tag_id, wall_axis):
+    placed = 0
+    for chair_x in (14.0, 17.0, 20.0, 22.0):
+        f = in_hallway(model, world, chair_x, wall_axis)
+        chair = np.array([chair_x, 1.2])
+        tag = np.array(kitchen_tag(world, tag_id))
+        before = set(f.topo.regions)
+        assert f.add_sightings([(tag_id, "kitchen", *tag)], 0.9, chair) == 1
+        new = [f.topo.regions[k] for k in set(f.topo.regions) - before]
+        if not new:
+            continue
+        placed += 1
+        assert [r.type for r in new] == ["kitchen"]
+        k = new[0]
+        assert SIGHTED_ID_BASE <= k.id < HYPOTHESIS_ID_BASE and k.id not in f.topo.node_ids
+        assert not k.node_ids and k.tag_ids == {tag_id}
+        # on the chair's side of the tag, the tag on (or in) it, the chair outside it
+        assert np.dot(k.center - tag, chair - tag) > 0.0
+        assert signed_distance(tag, k.center, k.angle, k.half) <= 1e-6
+        assert signed_distance(chair, k.center, k.angle, k.half) >= 0.3
+        hall = f.topo.regions[f.topo.current_region]
+        assert min(box_gap(k.center, k.angle, k.half, hall.center, hall.angle, hall.half),
+                   box_gap(hall.center, hall.angle, hall.half, k.center, k.angle, k.half)) >= 0.0
+        x0, x1, y0, y1 = KITCHEN
+        if wall_axis is not None:
+            # along the walls, its centre in the true kitchen
+            assert abs(np.sin(2 * k.angle)) < 1e-9
+            assert x0 <= k.center[0] <= x1 and y0 <= k.center[1] <= y1
+        # published as an observed region, in every particle
+        msg = semantic_map_message(f, 0)
+        for p in msg.particles:
+            assert [r.observed for r in p.regions if r.id == k.id] == [True]
+    # across the line of sight without the walls' direction, an oblique view may
+    # leave no room between the tag and the hallway (tried again at the next sighting)
+    assert placed == 4 if wall_axis is not None else placed >= 3
+
+
+def test_a_box_that_cannot_be_placed_is_not(model):
+    # the chair against the tag: no box in front of it keeps clear of the chair
+    assert sighted_box((0.0, 0.0), (0.1, 0.0), (2.25, 2.0), 0.0, None, 0.3, 0.25) is None
+    # the region the chair is in fills the space in front of the tag
+    hall = (np.array([0.0, -1.0]), 0.0, np.array([8.0, 1.9]))
+    assert sighted_box((0.0, 0.0), (0.0, -1.0), (2.25, 2.0), 0.0, hall, 0.3, 0.25) is None
+    box = sighted_box((0.0, 5.0), (0.0, -1.0), (2.25, 2.0), 0.0, hall, 0.3, 0.25)
+    assert box is not None and box_gap(*box, *hall) >= 0.0
+
+
+def test_a_sighting_of_the_chairs_region_or_a_tag_known_adds_nothing(model, world):
+    f = in_hallway(model, world, 17.0)
+    chair = (17.0, 1.2)
+    regions = {k: (r.center.copy(), r.half.copy()) for k, r in f.topo.regions.items()}
+    # a hallway tag on the hallway the chair is in (one it supported, and one it did not)
+    assert f.add_sightings([(24, "hallway", 12.0, 2.35), (90, "hallway", 18.0, 0.1)], 0.9, chair) == 2
+    assert set(f.topo.regions) == set(regions)
+    # the kitchen's two tags are one kitchen; seen again, nothing
+    f.add_sightings([(0, "kitchen", *kitchen_tag(world, 0))], 0.9, chair)
+    kitchens = [k for k, r in f.topo.regions.items() if r.type == "kitchen"]
+    assert len(kitchens) == 1
+    f.add_sightings([(1, "kitchen", *kitchen_tag(world, 1))], 0.9, chair)
+    assert f.add_sightings([(0, "kitchen", *kitchen_tag(world, 0))], 0.9, (20.0, 1.2)) == 0
+    assert [k for k, r in f.topo.regions.items() if r.type == "kitchen"] == kitchens
+    assert f.topo.regions[kitchens[0]].tag_ids == {0, 1}
+    for k, (c, h) in regions.items():
+        assert np.allclose(f.topo.regions[k].center, c) and np.allclose(f.topo.regions[k].half, h)
+
+
+def test_language_kitchen_is_grounded_to_the_sighted_kitchen_and_entering_joins_it(model, drive):
+    """"go to the kitchen" said in the office: its hypothesis lies 2-10 m
+    from the chair, ~20 m from the real kitchen; once the kitchen is seen
+    through its door most of the weight is on particles grounding it there;
+    entering the kitchen joins the sighted region (one kitchen, its id kept)."""
+    f = SemanticMapFilter(model, FilterParams(n_particles=100), seed=0)
+    sighted = None
+    for i, step in enumerate(drive):
+        feed(f, step)
+        if i == 0:
+            f.add_annotations("c1", [(1.0, ["kitchen"])], step.pose)
+            far = np.hypot(*(f.hc[:, 0] - (22.0, 4.9)).T)
+            assert np.median(far) > 10.0
+        kitchens = [k for k, r in f.topo.regions.items() if r.type == "kitchen"]
+        if kitchens and sighted is None:
+            assert step.region_id == "hall_1"
+            sighted = kitchens[0]
+            w = f.weights()
+            assert w[f.grounded_to[:, 0] == sighted].sum() >= 0.6
+    assert drive[-1].region_id == "kitchen_1"
+    kitchens = [k for k, r in f.topo.regions.items() if r.type == "kitchen"]
+    assert kitchens == [sighted] and f.topo.regions[sighted].node_ids
+    assert f.topo.node_region[-1] == sighted
+    # the box now that of its nodes and tags, in the true kitchen
+    x0, x1, y0, y1 = KITCHEN
+    c = f.topo.regions[sighted].center
+    assert x0 <= c[0] <= x1 and y0 <= c[1] <= y1
+    w = f.weights()
+    assert w[f.grounded_to[:, 0] == sighted].sum() >= 0.6
