@@ -177,8 +177,9 @@ def test_an_action_towards_an_unreachable_region_moves_the_chair():
     cells = np.zeros((100, 100), np.int8)                 # 10 m x 10 m at 0.1 m, free
     cells[60, 60:91] = cells[90, 60:91] = cells[60:91, 60] = cells[60:91, 90] = 100   # closed room
     grid = planning_grid(cells, 0.1, (0.0, 0.0), inflation_m=0.38)
-    room = [Region(1, "office", True, np.array([7.5, 7.5]), box(7.0, 7.0, 8.0, 8.0), np.eye(2) * 0.01)]
-    belief = Belief([Sample(1.0, {1: room[0]}, [], 0)])
+    room = Region(1, "office", True, np.array([7.5, 7.5]), box(7.0, 7.0, 8.0, 8.0), np.eye(2) * 0.01)
+    around = Region(2, "hallway", True, np.array([5.0, 5.0]), box(0.0, 0.0, 10.0, 10.0))  # no places
+    belief = Belief([Sample(1.0, {1: room, 2: around}, [], 0)])
     labels = lambda chair: [a.label for a in action_set(belief, distances_from(grid, nearest_free_cell(grid, chair)),
                                                         np.array(chair), [])]
     assert "region(r1)" in labels([2.0, 7.5])
@@ -187,3 +188,25 @@ def test_an_action_towards_an_unreachable_region_moves_the_chair():
                               (0.0, 0.0), inflation_m=0.38)         # its south wall gone: enterable
     field = distances_from(open_room, nearest_free_cell(open_room, [7.5, 5.0]))
     assert [a.label for a in action_set(belief, field, np.array([7.5, 5.0]), [])] == ["stop", "region(r1)"]
+
+
+def test_a_room_seen_whole_through_its_door_can_be_entered():
+    """From a hallway, a room seen through its open door: no frontier (the
+    LIDAR saw it all) and no region yet (the observer names the region the
+    chair is in); a place inside it is an action, none lies in the hallway,
+    which the map already covers, or behind a wall."""
+    cells = np.full((100, 100), -1, np.int8)              # 10 m x 10 m at 0.1 m, unknown
+    cells[0:31, :] = 0                                     # the hallway, y < 3 m
+    cells[30, :] = 100
+    cells[30, 40:50] = 0                                   # the door, x 4-5 m
+    cells[31:70, 20:71] = 0                                # the room, x 2-7 m, y 3-7 m
+    cells[70, 20:71] = cells[30:71, 20] = cells[30:71, 70] = 100
+    grid = planning_grid(cells, 0.1, (0.0, 0.0), inflation_m=0.3)
+    hallway = Region(1, "hallway", True, np.array([5.0, 1.5]), box(0.0, 0.0, 10.0, 3.0))
+    belief = Belief([Sample(1.0, {1: hallway}, [], 0)], np.array([0]), np.array([[4.5, 1.5]]))
+    chair = np.array([4.5, 1.5])
+    actions = action_set(belief, distances_from(grid, nearest_free_cell(grid, chair)), chair, [])
+    ends = np.array([a.end for a in actions if a.kind == "place"])
+    assert len(ends) >= 2
+    assert ((ends[:, 0] > 2.0) & (ends[:, 0] < 7.0) & (ends[:, 1] > 3.5) & (ends[:, 1] < 7.0)).all(), ends
+    assert all(np.hypot(*(a.end - chair)) >= 1.0 for a in actions if a.kind != "stop")

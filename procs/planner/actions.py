@@ -1,26 +1,31 @@
 """The action set A_t (paper, "Reasoning and Learning in Belief Space").
 
 Paths from the chair to: the topology nodes it has visited (backtracking),
-the frontiers of explored space (exploring), and the regions any map sample
-holds, observed or hypothesized from language; plus the separate stop
-action. Every path comes from one distance field over the planning grid, so
+the frontiers of explored space (exploring), places in seen free space that
+no region of the map covers yet, and the regions any map sample holds, observed or
+hypothesized from language; plus the separate stop action. Places are
+there for rooms seen whole through their door: such a room has no
+frontier, and it becomes a region of the map only once the chair is
+inside (the observer reports the region the chair is in), so without them
+no action leads through the door. Every path comes from one distance field over the planning grid, so
 building the set costs one Dijkstra.
 """
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from .belief import Belief
-from .geometry import heading_change, path_length, resample_path
+from .geometry import heading_change, path_length, points_in_polygons, resample_path, stack_polygons
 from .gridplan import DistanceField
 
-KINDS = ("stop", "node", "frontier", "region")
+KINDS = ("stop", "node", "frontier", "place", "region")
 
 
 @dataclass
 class Action:
     kind: str                  # one of KINDS
-    label: str                 # "stop", "node(12)", "frontier(3)", "region(r7)"
+    label: str                 # "stop", "node(12)", "frontier(3)", "place(5)", "region(r7)"
     end: np.ndarray            # (2,) m
     path: np.ndarray           # (P, 2) m, from the chair
     length: float              # m along path
@@ -37,6 +42,9 @@ class ActionParams:
     max_nodes: int = 24
     snap_m: float = 1.5             # move an end onto the nearest reachable cell within this
     region_inset_m: float = 1.5     # a region action ends this far inside the region
+    place_spacing_m: float = 1.5    # places lie on a lattice of this spacing in seen free space
+    place_clearance_m: float = 0.6  # ... at least this far from unknown space and obstacles
+    max_places: int = 16            # the nearest (by path) places not near a visited node
 
 
 def _snap(field: DistanceField, xy, snap_m: float) -> int | None:
@@ -103,9 +111,37 @@ def thin_nodes(node_ids, node_xy, spacing_m: float, max_nodes: int) -> list:
     return kept
 
 
+def places(field: DistanceField, chair_xy, visited_xy, covered, params: ActionParams) -> list:
+    """Cells of a place_spacing_m lattice in seen free space, reachable,
+    place_clearance_m clear of unknown and blocked cells, outside the
+    polygons `covered` (the map's observed regions), farther than
+    node_spacing_m from every visited node and min_travel_m from the chair:
+    the max_places nearest by path length."""
+    g = field.grid
+    step = max(1, int(round(params.place_spacing_m / g.resolution)))
+    clear = max(1, int(round(params.place_clearance_m / g.resolution)))
+    seen_free = ~ndimage.binary_dilation(g.unknown | g.blocked, iterations=clear)
+    lattice = np.zeros(g.shape, bool)
+    lattice[::step, ::step] = True
+    flat = np.flatnonzero((seen_free & lattice).ravel())
+    flat = flat[np.isfinite(field.dist[flat])]
+    if not len(flat):
+        return []
+    xy = g.xy_of(flat)
+    keep = np.hypot(*(xy - np.asarray(chair_xy, float)).T) >= params.min_travel_m
+    if len(covered):
+        keep &= ~points_in_polygons(xy, stack_polygons(covered)).any(0)
+    visited = np.asarray(visited_xy, float).reshape(-1, 2)
+    if len(visited):
+        gap = np.sqrt(((xy[:, None] - visited[None]) ** 2).sum(-1)).min(1)
+        keep &= gap >= params.node_spacing_m
+    flat = flat[keep]
+    return [int(c) for c in flat[np.argsort(field.dist[flat], kind="stable")[:params.max_places]]]
+
+
 def action_set(belief: Belief, field: DistanceField, chair_xy, frontiers,
                params: ActionParams = ActionParams()) -> list:
-    """A_t: stop first, then nodes, frontiers and regions reachable on the grid."""
+    """A_t: stop first, then nodes, frontiers, places and regions reachable on the grid."""
     chair_xy = np.asarray(chair_xy, float)
     actions = [stop_action(chair_xy)]
     candidates = []
@@ -114,6 +150,9 @@ def action_set(belief: Belief, field: DistanceField, chair_xy, frontiers,
     for i, xy in enumerate(np.asarray(frontiers, float).reshape(-1, 2)):
         candidates.append(("frontier", f"frontier({i})", _snap(field, xy, params.snap_m), None, False))
     ml = belief.samples[int(np.argmax(belief.weights))] if belief.samples else None
+    covered = [r.extent for r in ml.regions.values() if r.observed and len(r.extent) >= 3] if ml else []
+    for i, cell in enumerate(places(field, chair_xy, belief.node_xy, covered, params)):
+        candidates.append(("place", f"place({i})", cell, None, False))
     for rid in belief.region_ids():
         region = (ml.regions.get(rid) if ml else None) or next(
             s.regions[rid] for s in belief.samples if rid in s.regions)

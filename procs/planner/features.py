@@ -4,7 +4,8 @@ phi describes one action and one landmark (the behaviour step's target
 region) in one map sample S_i (paper, after eq. (15); Duvallet et al. 2013):
 
 - the action's shape: path length, cumulative change of heading, share of
-  the path through unknown space, its kind (stop, node, frontier, region);
+  the path through unknown space, its kind (stop, node, frontier, place,
+  region);
 - the landmark's geometry: present in the sample, observed or hypothesized,
   area;
 - their relation: distance to the landmark at the action's start and end,
@@ -20,13 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .actions import path_points
+from .actions import KINDS, path_points
 from .behaviour import Behaviour, ObjectRef, Step
 from .belief import Belief
 from .geometry import distance_to_boundaries, points_in_polygons, stack_polygons
 
 FEATURE_NAMES = (
-    "length", "turn", "unknown_frac", "is_stop", "is_node", "is_frontier", "is_region",
+    "length", "turn", "unknown_frac", *(f"is_{k}" for k in KINDS),
     "present", "observed", "area",
     "d_start", "d_end", "d_delta", "enters", "end_inside", "end_depth",
     "stop_inside", "stop_depth", "stop_dist", "stop_absent",
@@ -106,7 +107,7 @@ def action_features(actions, belief: Belief, step: Step, behaviour: Behaviour, c
     phi[:, :, col["length"]] = (np.array([a.length for a in actions]) / DIST_SCALE_M)[:, None]
     phi[:, :, col["turn"]] = (np.array([a.turn for a in actions]) / np.pi)[:, None]
     phi[:, :, col["unknown_frac"]] = np.array([a.unknown_frac for a in actions])[:, None]
-    for kind in ("stop", "node", "frontier", "region"):
+    for kind in KINDS:
         phi[:, :, col["is_" + kind]] = (kinds == kind).astype(float)[:, None]
 
     goal = landmark_table(belief, step.target, chair_xy)
