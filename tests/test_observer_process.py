@@ -154,7 +154,11 @@ def test_standalone_over_udp(rendered, lcm_url, spawn):
     dets = []
     lc.subscribe(channels.TAG_DETECTIONS, lambda c, d: dets.append(tag_detection_list_t.decode(d)))
     deadline = time.monotonic() + 30
-    while not got and time.monotonic() < deadline:
+    seen = lambda: {d.id for m in dets for d in m.detections}
+    # The first observations may be "unknown" (they can go out before the
+    # first images are decoded), and under load a frame set can go
+    # unprocessed: publish until a region is named and every tag was found.
+    while not (got and got[-1].region_type and {20, 21, 40} <= seen()) and time.monotonic() < deadline:
         assert proc.poll() is None, proc.stderr.read().decode()
         now = time.time_ns() // 1000
         for t in (now - 40_000, now - 20_000, now):
@@ -166,4 +170,4 @@ def test_standalone_over_udp(rendered, lcm_url, spawn):
             lc.handle_timeout(20)
     assert got, "no REGION_OBSERVATION from the standalone observer"
     assert got[-1].region_type == "hallway"
-    assert {20, 21, 40} <= {d.id for d in dets[-1].detections}
+    assert {20, 21, 40} <= seen()               # each camera's tags, by the real detector
