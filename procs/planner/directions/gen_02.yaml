@@ -32,7 +32,7 @@ directions:
     goal: {region: elevators_1}
     route: [auditorium_2, hallway_4, lobby_1, hallway_2, elevators_1]
   - id: g2-08
-    text: go to the lounge past the plant
+    text: go to the lounge with the plant
     goal: {region: lounge_1}
     route: [auditorium_2, hallway_4, lobby_1, hallway_2, elevators_1, hallway_6, lounge_1]
   - id: g2-09
