@@ -168,9 +168,13 @@ class DistanceField:
         """The path (P, 2) from the source to cell, source first."""
         if not np.isfinite(self.dist[cell]):
             return np.zeros((0, 2))
-        chain = [cell]
-        while self.pred[chain[-1]] >= 0:
-            chain.append(int(self.pred[chain[-1]]))
+        # Walked on a list: one numpy scalar read per cell cost 16 of a
+        # decision's 70 ms (29 actions, paths of about 200 cells).
+        if getattr(self, "_pred", None) is None:
+            self._pred = self.pred.tolist()
+        pred, chain = self._pred, [cell]
+        while pred[chain[-1]] >= 0:
+            chain.append(pred[chain[-1]])
         return self.grid.xy_of(np.array(chain[::-1]))
 
 
