@@ -103,18 +103,27 @@ def test_lidar_points_and_clearance_in_the_body_frame():
 def test_obstacle_memory_keeps_a_jamb_the_scanners_no_longer_see():
     """A jamb seen ahead at 1 m is beside the chair's middle after it drives
     1 m on (blind to both scanners): remembered, it still stops a turn
-    towards it; forgotten after keep_s; moved with the chair's pose."""
+    towards it, also after the chair has stood there for a while; forgotten
+    once the chair has moved keep_m, or after keep_s; moved with the
+    chair's pose."""
     p = ControlParams.from_chair_spec(load_chair_spec())
-    mem = ObstacleMemory(keep_s=2.0)
+    mem = ObstacleMemory(keep_m=3.0, keep_s=30.0)
     jamb = np.array([[1.0, p.half_width_m + 0.08]])       # body frame at the start pose
     mem.add(jamb, (0.0, 0.0, 0.0), 0.0)
     mem.add(np.zeros((0, 2)), (1.0, 0.0, 0.0), 1.0)          # 1 m on: the scan no longer holds it
     beside = mem.body_points((1.0, 0.0, 0.0))
     assert np.allclose(beside, [[0.0, p.half_width_m + 0.08]], atol=mem.cell_m)
     assert sweep_clear(np.zeros((0, 2)), 0.0, 1.0, p) and not sweep_clear(beside, 0.0, 1.0, p)
-    mem.add(np.zeros((0, 2)), (1.0, 0.0, 0.0), 2.5)
-    assert len(mem.body_points((1.0, 0.0, 0.0))) == 0
-    mem.add(np.repeat(jamb, 50, axis=0) + np.linspace(0, 0.01, 50)[:, None], (0.0, 0.0, 0.0), 3.0)
+    for t in np.arange(1.5, 20.0, 0.5):                      # standing by it: still there
+        mem.add(np.zeros((0, 2)), (1.0, 0.0, 0.0), t)
+    assert len(mem.body_points((1.0, 0.0, 0.0))) == 1
+    mem.add(np.zeros((0, 2)), (1.0, 0.0, 0.0), 31.0)         # keep_s after it was seen
+    assert len(mem.xy) == 0
+    mem.add(jamb, (0.0, 0.0, 0.0), 32.0)
+    for k in range(1, 5):                                    # driving on and back, 1.5 m each way
+        mem.add(np.zeros((0, 2)), (1.5 * (k % 2), 0.0, 0.0), 32.0 + k)
+    assert len(mem.xy) == 0                                  # 3 m of travel: forgotten near where it was
+    mem.add(np.repeat(jamb, 50, axis=0) + np.linspace(0, 0.01, 50)[:, None], (0.0, 0.0, 0.0), 40.0)
     assert len(mem.xy) == 1                                  # one point per lattice cell
 
 

@@ -97,30 +97,45 @@ def obstacle_clearance(points_body: np.ndarray, p: ControlParams, side_m: float)
 
 
 class ObstacleMemory:
-    """LIDAR points near the chair from the last keep_s seconds, held in the
-    odometry frame on a cell_m lattice (newest point per cell).
+    """LIDAR points near the chair, held in the odometry frame on a cell_m
+    lattice (newest point per cell), until the chair has moved keep_m
+    (travel plus turn_radius_m times the turn) since they were seen, or
+    after keep_s.
 
     The two 270-degree scanners at the chair's front and back leave its
     flanks blind: a door jamb beside the chair's middle is seen only before
     the chair reaches it. Remembered, the footprint sweep still keeps a
     chair that turns in the doorway off it (as a costmap's obstacle layer
-    keeps what the sensor no longer sees)."""
+    keeps what the sensor no longer sees). Forgetting by motion, not by
+    time: a chair standing or turning slowly by a wall for longer than a
+    couple of seconds forgot it and turned into it (po-01: minutes of wall
+    contact in the kinematic simulator). keep_s still lets a person who
+    walked past the flank be forgotten."""
 
-    def __init__(self, keep_s: float = 2.0, radius_m: float = 2.0, cell_m: float = 0.05):
-        self.keep_s, self.radius_m, self.cell_m = keep_s, radius_m, cell_m
-        self.xy, self.stamp = np.zeros((0, 2)), np.zeros(0)
+    def __init__(self, keep_m: float = 3.0, keep_s: float = 30.0, radius_m: float = 2.0,
+                 cell_m: float = 0.05, turn_radius_m: float = 0.6):
+        self.keep_m, self.keep_s, self.radius_m, self.cell_m = keep_m, keep_s, radius_m, cell_m
+        self.turn_radius_m = turn_radius_m
+        self.xy, self.stamp, self.seen_at = np.zeros((0, 2)), np.zeros(0), np.zeros(0)
+        self.moved_m, self._last = 0.0, None
 
     def add(self, points_body: np.ndarray, pose, now_s: float) -> None:
         x, y, yaw = pose
+        if self._last is not None:
+            lx, ly, lyaw = self._last
+            self.moved_m += np.hypot(x - lx, y - ly) + self.turn_radius_m * abs(np.angle(np.exp(1j * (yaw - lyaw))))
+        self._last = (x, y, yaw)
         c, s = np.cos(yaw), np.sin(yaw)
         near = points_body[np.hypot(points_body[:, 0], points_body[:, 1]) < self.radius_m]
         world = np.column_stack([x + c * near[:, 0] - s * near[:, 1], y + s * near[:, 0] + c * near[:, 1]])
         xy = np.concatenate([world, self.xy])
         stamp = np.concatenate([np.full(len(world), now_s), self.stamp])
-        keep = (stamp > now_s - self.keep_s) & (np.hypot(xy[:, 0] - x, xy[:, 1] - y) < self.radius_m)
-        xy, stamp = xy[keep], stamp[keep]
+        seen_at = np.concatenate([np.full(len(world), self.moved_m), self.seen_at])
+        keep = (stamp > now_s - self.keep_s) & (seen_at > self.moved_m - self.keep_m) & \
+            (np.hypot(xy[:, 0] - x, xy[:, 1] - y) < self.radius_m)
+        xy, stamp, seen_at = xy[keep], stamp[keep], seen_at[keep]
         _, first = np.unique(np.floor(xy / self.cell_m).astype(np.int64), axis=0, return_index=True)
-        self.xy, self.stamp = xy[first], stamp[first]       # the new points come first: newest kept
+        self.xy, self.stamp, self.seen_at = xy[first], stamp[first], seen_at[first]   # newest kept
 
     def body_points(self, pose) -> np.ndarray:
         """(M, 2) the remembered points in the body frame at pose."""
