@@ -166,7 +166,11 @@ def test_driver_reconnects_after_a_drop_and_counts_bad_blocks(lcm_url, spawn):
     assert rx.until(lambda: rx.statuses and rx.counter("reconnects") >= 2 and len(rx.scans) >= 80, 30.0), \
         rx.statuses[-1].errors if rx.statuses else "no status"
     assert rx.counter("bad blocks") >= 5
-    assert rx.counter("bad blocks") == rx.counter("bad scans")     # one spoiled block per spoiled scan
+    # One spoiled block per spoiled scan, and at most one more per link drop:
+    # a scan cut short by the drop can also lose the block it was cut in
+    # (in a CI run at load 4: 15 bad blocks, 14 bad scans, 2 reconnects).
+    blocks, scans = rx.counter("bad blocks"), rx.counter("bad scans")
+    assert scans <= blocks <= scans + rx.counter("reconnects"), (blocks, scans)
     assert any("bad checksum" in e for s in rx.statuses for e in s.errors)
     assert any("link lost" in e for s in rx.statuses for e in s.errors)
     check_scan_geometry(rx.scans[-1])
