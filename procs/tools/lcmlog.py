@@ -125,7 +125,11 @@ def run_lcm_tool(name: str, args: list[str]) -> int:
     previous = {sig: signal.signal(sig, pass_on) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         children.append(subprocess.Popen([lcmgen.tool(name), *args]))
-        return children[0].wait()
+        rc = children[0].wait()
+        # A Ctrl-C that lands before the tool has installed its own handler
+        # kills it by SIGINT: it still stopped as asked (seen in CI at load 4,
+        # exit 254 from a `chair log` stopped right after its file appeared).
+        return 0 if rc == -signal.SIGINT else rc
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
