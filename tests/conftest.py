@@ -49,3 +49,10 @@ def spawn():
                 except ProcessLookupError:
                     pass
                 p.wait()
+
+
+@pytest.fixture(scope="session")
+def model():
+    """The mapper's committed relation model (loaded once)."""
+    from procs.mapper.relations import RelationModel
+    return RelationModel.load()

@@ -11,7 +11,7 @@ from procs.mapper.geometry import box_from_points, box_gap
 from procs.mapper.inference import (appearance_likelihood, dp_grounding, effective_sample_size,
                                     systematic_resample)
 from procs.mapper.messages import semantic_map_message
-from procs.mapper.relations import RelationModel, relation_likelihood
+from procs.mapper.relations import relation_likelihood
 from procs.mapper.symbols import HYPOTHESIS_ID_BASE, hypothesis_id, parse_symbol
 from procs.mapper.topology import SIGHTED_ID_BASE
 from procs.vocab import REGION_TYPES, RELATIONS
@@ -22,11 +22,6 @@ ANNOTATIONS = [(0.7, ["kitchen", "down(hallway)", "kitchen(down(hallway))"]),
                (0.1, ["kitchen"])]
 ROOM_DEPTH = 5.0
 HALL = (0.0, 24.0, 0.0, 2.4)       # the true hallway of paper_office: x0, x1, y0, y1
-
-
-@pytest.fixture(scope="module")
-def model():
-    return RelationModel.load()
 
 
 @pytest.fixture(scope="module")

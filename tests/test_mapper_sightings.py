@@ -9,16 +9,10 @@ from mapper_drive import PAPER_OFFICE_ROUTE, feed, observe_drive, paper_office
 from procs.mapper.filter import FilterParams, SemanticMapFilter
 from procs.mapper.geometry import box_gap, signed_distance
 from procs.mapper.messages import semantic_map_message
-from procs.mapper.relations import RelationModel
 from procs.mapper.symbols import HYPOTHESIS_ID_BASE
 from procs.mapper.topology import SIGHTED_ID_BASE, sighted_box
 
 KITCHEN = (20.0, 24.0, 2.4, 7.4)     # the true kitchen of paper_office: x0, x1, y0, y1
-
-
-@pytest.fixture(scope="module")
-def model():
-    return RelationModel.load()
 
 
 @pytest.fixture(scope="module")

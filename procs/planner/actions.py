@@ -13,7 +13,6 @@ building the set costs one Dijkstra.
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
 from .belief import Belief
 from .geometry import heading_change, path_length, points_in_polygons, resample_path, stack_polygons
@@ -120,10 +119,9 @@ def places(field: DistanceField, chair_xy, visited_xy, covered, params: ActionPa
     g = field.grid
     step = max(1, int(round(params.place_spacing_m / g.resolution)))
     clear = max(1, int(round(params.place_clearance_m / g.resolution)))
-    seen_free = ~ndimage.binary_dilation(g.unknown | g.blocked, iterations=clear)
     lattice = np.zeros(g.shape, bool)
     lattice[::step, ::step] = True
-    flat = np.flatnonzero((seen_free & lattice).ravel())
+    flat = np.flatnonzero((g.seen_free(clear) & lattice).ravel())
     flat = flat[np.isfinite(field.dist[flat])]
     if not len(flat):
         return []

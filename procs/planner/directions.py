@@ -140,12 +140,10 @@ def _start_blocked_by(world, xy) -> str:
         local = np.abs([c * dx + s * dy, -s * dx + c * dy])
         if (local <= np.asarray(lm.size[:2]) / 2 + START_CLEARANCE_M).all():
             return f"on landmark {lm.id} (the chair's centre within {START_CLEARANCE_M} m of its footprint)"
+    from sim.geometry import point_segment_distance
     walls = world.wall_segments()
     if len(walls):
-        a, b = walls[:, 0], walls[:, 1]
-        ab = b - a
-        t = np.clip(((np.asarray(xy) - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-12), 0, 1)
-        gap = np.hypot(*(a + t[:, None] * ab - xy).T).min() - world.wall_thickness / 2
+        gap = min(point_segment_distance(xy, a, b) for a, b in walls) - world.wall_thickness / 2
         if gap < START_CLEARANCE_M:
             return f"{gap:.2f} m from a wall (the chair's centre must be {START_CLEARANCE_M} m clear)"
     return ""

@@ -30,6 +30,7 @@ class PlanningGrid:
     unknown: np.ndarray        # (H, W) bool
     graph: csr_matrix          # 8-connected, edge length in m (x unknown cost)
     _polygon_cells: dict = field(default_factory=dict, repr=False)
+    _seen_free: dict = field(default_factory=dict, repr=False)
 
     @property
     def shape(self):
@@ -58,6 +59,14 @@ class PlanningGrid:
         if key not in self._polygon_cells:
             self._polygon_cells[key] = self._cells_in_polygon(poly, inset_m)
         return self._polygon_cells[key]
+
+    def seen_free(self, clearance_cells: int) -> np.ndarray:
+        """(H, W) bool: cells at least clearance_cells from unknown and blocked
+        cells; cached, as the grid stays the same over many decisions."""
+        if clearance_cells not in self._seen_free:
+            self._seen_free[clearance_cells] = ~ndimage.binary_dilation(self.unknown | self.blocked,
+                                                                        iterations=clearance_cells)
+        return self._seen_free[clearance_cells]
 
     def _cells_in_polygon(self, poly: np.ndarray, inset_m: float) -> np.ndarray:
         lo, hi = poly.min(0), poly.max(0)
