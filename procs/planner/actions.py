@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .belief import Belief
-from .geometry import heading_change, path_length, points_in_polygons, resample_path, stack_polygons
+from .geometry import heading_changes, path_lengths, points_in_polygons, resample_paths, stack_polygons
 from .gridplan import DistanceField
 
 KINDS = ("stop", "node", "frontier", "place", "region")
@@ -63,35 +63,40 @@ def _snap(field: DistanceField, xy, snap_m: float) -> int | None:
     return int(flat[np.argmin(d2)])
 
 
-def region_entry_cell(field: DistanceField, extent: np.ndarray, center,
-                      params: ActionParams) -> tuple[int | None, bool]:
-    """(cell, inside): the nearest reachable cell well inside a region (where
-    the shortest path enters it; as deep as the region's reachable part
-    allows, up to region_inset_m), inside True; for a region the grid cannot
-    reach (a hypothesis in unknown space, or behind a wall), the reachable
-    cell nearest its centre, inside False: the action heads that way and is
-    decided again as the map grows."""
+def region_entry_cell(field: DistanceField, extent: np.ndarray, params: ActionParams) -> int | None:
+    """The nearest reachable cell well inside a region (where the shortest
+    path enters it; as deep as the region's reachable part allows, up to
+    region_inset_m), or None for a region the grid cannot reach (a
+    hypothesis in unknown space, or behind a wall)."""
     for inset in (params.region_inset_m, 0.6 * params.region_inset_m, 0.3 * params.region_inset_m, 0.0):
         cells = field.grid.cells_in_polygon(extent, inset)
         if len(cells):
             d = field.dist[cells]
             if np.isfinite(d).any():
-                return int(cells[np.argmin(d)]), True
+                return int(cells[np.argmin(d)])
+    return None
+
+
+def nearest_reachable_cell(field: DistanceField, xy) -> int | None:
+    """The reachable cell nearest to xy (for a region no path enters: the
+    action heads that way and is decided again as the map grows)."""
     reachable = field.reachable()
     if not len(reachable):
-        return None, False
-    gap = ((field.grid.xy_of(reachable) - np.asarray(center, float)) ** 2).sum(-1)
-    return int(reachable[np.argmin(gap)]), False
-
-
-def _make(kind, label, field: DistanceField, cell, region_id=None) -> Action | None:
-    path = field.path_to(cell)
-    if len(path) == 0:
         return None
+    gap = ((field.grid.xy_of(reachable) - np.asarray(xy, float)) ** 2).sum(-1)
+    return int(reachable[np.argmin(gap)])
+
+
+def _actions_to(field: DistanceField, chosen) -> list:
+    """The actions along the paths to the chosen (kind, label, cell, region id),
+    every path reconstructed and measured at once."""
+    flat, sizes = field.path_cells([cell for _, _, cell, _ in chosen])
     g = field.grid
-    r, c = g.cell_of(path)
-    return Action(kind, label, path[-1].copy(), path, path_length(path),
-                  heading_change(path), float(g.unknown[r, c].mean()), region_id)
+    paths = np.split(g.xy_of(flat), np.cumsum(sizes)[:-1])
+    unknown = np.add.reduceat(g.unknown.ravel()[flat], np.cumsum(sizes) - sizes, dtype=int) / sizes
+    return [Action(kind, label, path[-1].copy(), path, length, turn, frac, rid)
+            for (kind, label, _, rid), path, length, turn, frac
+            in zip(chosen, paths, path_lengths(paths).tolist(), heading_changes(paths).tolist(), unknown.tolist())]
 
 
 def stop_action(chair_xy) -> Action:
@@ -154,25 +159,26 @@ def action_set(belief: Belief, field: DistanceField, chair_xy, frontiers,
     for rid in belief.region_ids():
         region = (ml.regions.get(rid) if ml else None) or next(
             s.regions[rid] for s in belief.samples if rid in s.regions)
-        cell, inside = region_entry_cell(field, region.extent, belief.mean_region_center(rid), params)
+        cell = region_entry_cell(field, region.extent, params)
+        inside = cell is not None
+        if not inside:
+            cell = nearest_reachable_cell(field, belief.mean_region_center(rid))
         candidates.append(("region", f"region(r{rid})", cell, rid, inside))
-    seen_cells = set()
+    seen_cells, chosen = set(), []
     for kind, label, cell, rid, inside in candidates:
-        if cell is None or (cell in seen_cells and kind != "region"):
+        if cell is None or (cell in seen_cells and kind != "region") or not np.isfinite(field.dist[cell]):
             continue
-        a = _make(kind, label, field, cell, rid)
         # An action into a region may end just past its edge; one towards a
         # region it cannot reach must move the chair, or choosing it again
         # from where it ended would hold the chair still.
         near = params.min_region_travel_m if inside else params.min_travel_m
-        if a is None or np.hypot(*(a.end - chair_xy)) < near:
+        if np.hypot(*(field.grid.xy_of(cell) - chair_xy)) < near:
             continue
         seen_cells.add(cell)
-        actions.append(a)
-    return actions
+        chosen.append((kind, label, cell, rid))
+    return actions + (_actions_to(field, chosen) if chosen else [])
 
 
 def path_points(actions, n: int) -> np.ndarray:
     """(A, n, 2): every action's path resampled to n points."""
-    return np.stack([resample_path(a.path, n) for a in actions])
-
+    return resample_paths([a.path for a in actions], np.full(len(actions), n)).reshape(len(actions), n, 2)

@@ -20,15 +20,29 @@ def stack_polygons(polys) -> np.ndarray:
 
 def points_in_polygons(points: np.ndarray, polys: np.ndarray) -> np.ndarray:
     """(S, N) bool: point n lies inside polygon s (crossing number)."""
-    a = polys[:, None, :, :]                      # (S, 1, V, 2)
-    b = np.roll(polys, -1, axis=1)[:, None, :, :]
-    p = points[None, :, None, :]                  # (1, N, 1, 2)
+    points = np.asarray(points, float).reshape(-1, 2)
+    # Most pairs are far apart (a path against a small hypothesized room), so
+    # only those inside a polygon's bounding box get the crossing test. A
+    # point above or below the box straddles no edge, one right of it crosses
+    # none, one left of it crosses every straddling edge, an even number: all
+    # outside, as the full test says. The margin covers the rounding of the
+    # crossing's x, which can overshoot the box by a few ulps.
+    lo, hi = polys.min(1), polys.max(1)
+    margin = 1e-9 * (1.0 + np.abs(lo) + np.abs(hi))
+    lo, hi = lo - margin, hi + margin
+    x, y = points[:, 0], points[:, 1]
+    near = ((x >= lo[:, None, 0]) & (x <= hi[:, None, 0]) & (y >= lo[:, None, 1]) & (y <= hi[:, None, 1]))
+    s, n = np.nonzero(near)
+    a = polys[s]                                  # (K, V, 2)
+    b = np.roll(polys, -1, axis=1)[s]
+    p = points[n][:, None, :]                     # (K, 1, 2)
     ay, by, py = a[..., 1], b[..., 1], p[..., 1]
     straddles = (ay > py) != (by > py)
     with np.errstate(divide="ignore", invalid="ignore"):
         x_cross = a[..., 0] + (py - ay) * (b[..., 0] - a[..., 0]) / (by - ay)
     crossings = straddles & (p[..., 0] < x_cross)
-    return crossings.sum(-1) % 2 == 1
+    near[s, n] = crossings.sum(-1) % 2 == 1
+    return near
 
 
 def distance_to_boundaries(points: np.ndarray, polys: np.ndarray) -> np.ndarray:
@@ -73,6 +87,88 @@ def heading_change(path: np.ndarray, spacing_m: float = 0.5) -> float:
     yaw = np.arctan2(d[:, 1], d[:, 0])
     turn = np.angle(np.exp(1j * np.diff(yaw)))
     return float(np.abs(turn).sum())
+
+
+def _end_to_end(paths) -> tuple:
+    """(points (N, 2): the paths end to end, the index of each path's first
+    point, its number of points, the length of the segment from each point
+    to the next (N - 1,): those joining one path to the next are never read)."""
+    sizes = np.array([len(p) for p in paths], int)
+    pts = np.concatenate([np.asarray(p, float).reshape(-1, 2) for p in paths])
+    d = np.diff(pts, axis=0)
+    # The arithmetic of np.linalg.norm(axis=1), so each path's lengths come out
+    # to the bit as path_length and resample_path compute them.
+    return pts, np.cumsum(sizes) - sizes, sizes, np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+
+
+def _lengths_of(starts, sizes, seg) -> np.ndarray:
+    # Each path's own (pairwise) sum of its own segments: a sum over all
+    # paths at once would round differently, and heading_change's
+    # resampling count steps with the length.
+    return np.array([seg[i:i + m - 1].sum() if m > 1 else 0.0 for i, m in zip(starts.tolist(), sizes.tolist())])
+
+
+def path_lengths(paths) -> np.ndarray:
+    """(A,) path_length of every path, to the bit."""
+    if not len(paths):
+        return np.zeros(0)
+    _, starts, sizes, seg = _end_to_end(paths)
+    return _lengths_of(starts, sizes, seg)
+
+
+def _resample(pts, starts, sizes, seg, counts) -> np.ndarray:
+    counts = np.asarray(counts, int)
+    out = np.empty((counts.sum(), 2))
+    first = np.cumsum(counts) - counts
+    s = np.zeros(len(pts))                        # arc length from each path's start
+    ends = np.zeros(len(counts))
+    for k, (i, m) in enumerate(zip(starts.tolist(), sizes.tolist())):
+        if m > 1:
+            np.cumsum(seg[i:i + m - 1], out=s[i + 1:i + m])
+            ends[k] = s[i + m - 1]
+    # np.linspace(0, end, n) for every path: k * (end / (n - 1)), the last the end itself.
+    k = np.arange(len(out)) - np.repeat(first, counts)
+    t = k * np.repeat(ends / np.maximum(counts - 1, 1), counts)
+    last = first + counts - 1
+    t[last[counts > 1]] = ends[counts > 1]
+    for j, i, m, n in zip(first.tolist(), starts.tolist(), sizes.tolist(), counts.tolist()):
+        if m < 2:
+            out[j:j + n] = pts[i]
+        else:
+            out[j:j + n, 0] = np.interp(t[j:j + n], s[i:i + m], pts[i:i + m, 0])
+            out[j:j + n, 1] = np.interp(t[j:j + n], s[i:i + m], pts[i:i + m, 1])
+    return out
+
+
+def resample_paths(paths, counts) -> np.ndarray:
+    """resample_path(paths[i], counts[i]) for every path (each of at least
+    one point), end to end: (sum(counts), 2), to the bit."""
+    if not len(paths):
+        return np.zeros((0, 2))
+    return _resample(*_end_to_end(paths), counts)
+
+
+def heading_changes(paths, spacing_m: float = 0.5) -> np.ndarray:
+    """(A,) heading_change of every path, to the bit, in one pass over all of them."""
+    turns = np.zeros(len(paths))
+    if not len(paths):
+        return turns
+    pts, starts, sizes, seg = _end_to_end(paths)
+    lengths = _lengths_of(starts, sizes, seg)
+    bent = np.flatnonzero(lengths >= 2 * spacing_m)
+    if not len(bent):
+        return turns
+    counts = (lengths[bent] / spacing_m).astype(int) + 1
+    pts = _resample(pts, starts[bent], sizes[bent], seg, counts)
+    # Rows joining one path to the next are junk; each path reads its own.
+    # The headings are taken on strided columns like heading_change's: numpy
+    # has a SIMD arctan2 for contiguous arrays that may differ in the last bit.
+    d = np.diff(pts, axis=0)
+    yaw = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.abs(np.angle(np.exp(1j * np.diff(yaw))))
+    first = np.cumsum(counts) - counts
+    turns[bent] = [turn[j:j + n - 2].sum() for j, n in zip(first.tolist(), counts.tolist())]
+    return turns
 
 
 def truncate_path(path: np.ndarray, max_m: float) -> np.ndarray:

@@ -175,16 +175,35 @@ class DistanceField:
 
     def path_to(self, cell: int) -> np.ndarray:
         """The path (P, 2) from the source to cell, source first."""
-        if not np.isfinite(self.dist[cell]):
-            return np.zeros((0, 2))
-        # Walked on a list: one numpy scalar read per cell cost 16 of a
-        # decision's 70 ms (29 actions, paths of about 200 cells).
-        if getattr(self, "_pred", None) is None:
-            self._pred = self.pred.tolist()
-        pred, chain = self._pred, [cell]
-        while pred[chain[-1]] >= 0:
-            chain.append(pred[chain[-1]])
-        return self.grid.xy_of(np.array(chain[::-1]))
+        return self.grid.xy_of(self.path_cells([cell])[0])
+
+    def path_cells(self, cells) -> tuple:
+        """(flat, sizes): the cells of the path from the source to each of
+        cells, source first, end to end; sizes[i] cells for cells[i] (0 when
+        unreachable). The paths share their start: the walk up the
+        predecessor tree stops where it meets a path already walked."""
+        # A memoryview reads python ints one at a time without converting all
+        # H*W predecessors (tolist cost 4 ms a decision, numpy scalars 16).
+        pred = memoryview(self.pred)
+        walked, chains = {}, []          # cell -> (which chain, its position there)
+        for cell in cells:
+            cell = int(cell)
+            up = []
+            if np.isfinite(self.dist[cell]):
+                while cell >= 0 and cell not in walked:
+                    up.append(cell)
+                    cell = pred[cell]
+            if cell >= 0 and cell in walked:
+                j, k = walked[cell]
+                chain = chains[j][:k + 1]
+            else:
+                chain = []
+            up.reverse()
+            walked.update((c, (len(chains), k)) for k, c in enumerate(up, len(chain)))
+            chain += up
+            chains.append(chain)
+        sizes = np.array([len(c) for c in chains], int)
+        return np.fromiter((c for chain in chains for c in chain), int, int(sizes.sum())), sizes
 
 
 def distances_from(grid: PlanningGrid, sources, limit_m: float = np.inf,

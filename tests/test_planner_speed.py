@@ -1,0 +1,87 @@
+"""The planner's batched geometry and path reconstruction against the
+one-at-a-time definitions they replace in a decision: equal to the bit."""
+import numpy as np
+import pytest
+
+from procs.planner.geometry import (heading_change, heading_changes, path_length, path_lengths,
+                                    points_in_polygons, resample_path, resample_paths)
+from procs.planner.gridplan import distances_from, nearest_free_cell, planning_grid
+
+
+def _grid_paths(rng, n):
+    """Paths like the grid's: 8-connected steps of 0.1 m, straight runs and
+    stair-steps, some of one or two points, some exactly 1.0 m long (the
+    threshold of heading_change)."""
+    steps = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1]]) * 0.1
+    paths = [np.array([[0.05, 0.05]]), np.array([[0.05, 0.05], [0.15, 0.05]]),
+             0.05 + np.column_stack([np.arange(11) * 0.1, np.zeros(11)])]
+    for _ in range(n):
+        m = int(rng.integers(2, 400))
+        heading = rng.integers(0, 8, size=m - 1)
+        runs = np.repeat(heading[::max(1, int(rng.integers(1, 30)))], 30)[:m - 1]
+        start = rng.integers(-200, 200, size=2) * 0.1 + 0.05
+        paths.append(start + np.vstack([[0, 0], np.cumsum(steps[runs], axis=0)]))
+    return paths
+
+
+def test_batched_path_geometry_equals_one_path_at_a_time():
+    rng = np.random.default_rng(0)
+    paths = _grid_paths(rng, 300) + [rng.normal(size=(int(rng.integers(2, 50)), 2)) * 5 for _ in range(50)]
+    assert path_lengths(paths).tolist() == [path_length(p) for p in paths]
+    assert heading_changes(paths).tolist() == [heading_change(p) for p in paths]
+    assert heading_changes(paths, 0.3).tolist() == [heading_change(p, 0.3) for p in paths]
+    counts = rng.integers(1, 40, size=len(paths))
+    assert np.array_equal(resample_paths(paths, counts),
+                          np.concatenate([resample_path(p, int(n)) for p, n in zip(paths, counts)]))
+    assert len(heading_changes([])) == 0 and len(path_lengths([])) == 0
+
+
+def _crossing_number(points, polys):
+    """The crossing test over every point and polygon, without the bounding-box filter."""
+    a = polys[:, None, :, :]
+    b = np.roll(polys, -1, axis=1)[:, None, :, :]
+    p = points[None, :, None, :]
+    ay, by, py = a[..., 1], b[..., 1], p[..., 1]
+    straddles = (ay > py) != (by > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_cross = a[..., 0] + (py - ay) * (b[..., 0] - a[..., 0]) / (by - ay)
+    return (straddles & (p[..., 0] < x_cross)).sum(-1) % 2 == 1
+
+
+def test_points_in_polygons_with_its_box_filter_equals_the_plain_crossing_test():
+    rng = np.random.default_rng(1)
+    polys = []
+    for _ in range(60):
+        k = int(rng.integers(3, 9))
+        angle = np.sort(rng.uniform(0, 2 * np.pi, k))
+        r = rng.uniform(0.5, 3.0, k)
+        polys.append(rng.uniform(-10, 10, 2) + np.column_stack([r * np.cos(angle), r * np.sin(angle)]))
+    polys = np.stack([np.vstack([p, np.repeat(p[-1:], 8 - len(p), axis=0)]) for p in polys])
+    polys[0] = [[1e6, 1e6], [1e6 + 1, 1e6], [1e6, 1e6 + 1]] + [[1e6, 1e6 + 1]] * 5
+    # Points on vertices, on edges and at the boxes' extremes, where rounding decides.
+    edge = polys + rng.uniform(0, 1, (len(polys), 1, 1)) * (np.roll(polys, -1, axis=1) - polys)
+    points = np.vstack([rng.uniform(-14, 14, (3000, 2)), polys.reshape(-1, 2), edge.reshape(-1, 2),
+                        polys.min(1), polys.max(1), np.column_stack([polys[:, :, 0].max(1), polys[:, 0, 1]])])
+    inside = points_in_polygons(points, polys)
+    assert inside.any() and np.array_equal(inside, _crossing_number(points, polys))
+
+
+@pytest.mark.parametrize("pad_m", [0.0, 2.0])
+def test_paths_to_many_cells_equal_each_path_walked_alone(pad_m):
+    rng = np.random.default_rng(2)
+    cells = np.where(rng.random((80, 120)) < 0.02, 100, 0).astype(np.int8)
+    cells[40, 10:100] = 100
+    cells[:20, 60] = -1
+    grid = planning_grid(cells, 0.1, (0.0, 0.0), inflation_m=0.2, pad_m=pad_m)
+    field = distances_from(grid, nearest_free_cell(grid, (1.0, 1.0)))
+    targets = rng.integers(0, grid.shape[0] * grid.shape[1], size=200).tolist()
+    targets += targets[:5] + [int(field.reachable()[0])]
+    flat, sizes = field.path_cells(targets)
+    paths = np.split(grid.xy_of(flat), np.cumsum(sizes)[:-1])
+    assert (sizes == 0).any() and (sizes > 0).any()
+    for cell, path in zip(targets, paths):
+        chain = [cell] if np.isfinite(field.dist[cell]) else []
+        while chain and field.pred[chain[-1]] >= 0:
+            chain.append(int(field.pred[chain[-1]]))
+        assert np.array_equal(path, grid.xy_of(np.array(chain[::-1], int)).reshape(-1, 2))
+        assert np.array_equal(field.path_to(cell), path)
