@@ -3,8 +3,8 @@ one-at-a-time definitions they replace in a decision: equal to the bit."""
 import numpy as np
 import pytest
 
-from procs.planner.geometry import (heading_change, heading_changes, path_length, path_lengths,
-                                    points_in_polygons, resample_path, resample_paths)
+from procs.planner.geometry import (distance_to_boundaries, heading_change, heading_changes, path_length,
+                                    path_lengths, points_in_polygons, resample_path, resample_paths)
 from procs.planner.gridplan import distances_from, nearest_free_cell, planning_grid
 
 
@@ -48,7 +48,17 @@ def _crossing_number(points, polys):
     return (straddles & (p[..., 0] < x_cross)).sum(-1) % 2 == 1
 
 
-def test_points_in_polygons_with_its_box_filter_equals_the_plain_crossing_test():
+def _segment_distances(points, polys):
+    """The distance to every edge of every polygon, over the last axes."""
+    a = polys[:, None, :, :]
+    d = np.roll(polys, -1, axis=1)[:, None, :, :] - a
+    ap = points[None, :, None, :] - a
+    dd = (d ** 2).sum(-1)
+    t = np.clip(np.where(dd > 0, (ap * d).sum(-1) / np.where(dd > 0, dd, 1.0), 0.0), 0.0, 1.0)
+    return np.sqrt(((ap - t[..., None] * d) ** 2).sum(-1)).min(-1)
+
+
+def test_polygon_tests_equal_their_plain_definitions():
     rng = np.random.default_rng(1)
     polys = []
     for _ in range(60):
@@ -64,6 +74,7 @@ def test_points_in_polygons_with_its_box_filter_equals_the_plain_crossing_test()
                         polys.min(1), polys.max(1), np.column_stack([polys[:, :, 0].max(1), polys[:, 0, 1]])])
     inside = points_in_polygons(points, polys)
     assert inside.any() and np.array_equal(inside, _crossing_number(points, polys))
+    assert np.array_equal(distance_to_boundaries(points, polys), _segment_distances(points, polys))
 
 
 @pytest.mark.parametrize("pad_m", [0.0, 2.0])

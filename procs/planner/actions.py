@@ -46,21 +46,24 @@ class ActionParams:
     max_places: int = 16            # the nearest (by path) places not near a visited node
 
 
-def _snap(field: DistanceField, xy, snap_m: float) -> int | None:
-    """The reachable cell nearest to xy within snap_m, or None."""
+def snap_cells(field: DistanceField, xys, snap_m: float) -> list:
+    """For each point, the reachable cell nearest to it within snap_m, or None."""
     g = field.grid
+    xys = np.asarray(xys, float).reshape(-1, 2)
     k = int(np.ceil(snap_m / g.resolution))
-    r, c = g.cell_of(xy)
     h, w = g.shape
-    r0, r1, c0, c1 = max(0, r - k), min(h, r + k + 1), max(0, c - k), min(w, c + k + 1)
-    rr, cc = np.mgrid[r0:r1, c0:c1]
-    flat = (rr * w + cc).ravel()
-    ok = np.isfinite(field.dist[flat])
-    if not ok.any():
-        return None
-    flat = flat[ok]
-    d2 = ((g.xy_of(flat) - np.asarray(xy)) ** 2).sum(-1)
-    return int(flat[np.argmin(d2)])
+    r, c = g.cell_of(xys)
+    dr, dc = np.mgrid[-k:k + 1, -k:k + 1].reshape(2, 1, -1)
+    rr, cc = r[:, None] + dr, c[:, None] + dc             # (Q, window), row by row
+    flat = rr * w + cc
+    ok = (rr >= 0) & (rr < h) & (cc >= 0) & (cc < w)
+    ok[ok] = np.isfinite(field.dist[flat[ok]])
+    xy = g.xy_of(np.where(ok, flat, 0))
+    dx, dy = xy[..., 0] - xys[:, None, 0], xy[..., 1] - xys[:, None, 1]
+    # Outside the grid or unreachable: never nearest. The first of equals wins,
+    # in the window's row order, as it would in a window clipped to the grid.
+    best = np.argmin(np.where(ok, dx * dx + dy * dy, np.inf), axis=1)
+    return [int(flat[q, b]) if ok[q].any() else None for q, b in enumerate(best.tolist())]
 
 
 def region_entry_cell(field: DistanceField, extent: np.ndarray, params: ActionParams) -> int | None:
@@ -147,11 +150,11 @@ def action_set(belief: Belief, field: DistanceField, chair_xy, frontiers,
     """A_t: stop first, then nodes, frontiers, places and regions reachable on the grid."""
     chair_xy = np.asarray(chair_xy, float)
     actions = [stop_action(chair_xy)]
-    candidates = []
-    for nid, xy in thin_nodes(belief.node_ids, belief.node_xy, params.node_spacing_m, params.max_nodes):
-        candidates.append(("node", f"node({nid})", _snap(field, xy, params.snap_m), None, False))
-    for i, xy in enumerate(np.asarray(frontiers, float).reshape(-1, 2)):
-        candidates.append(("frontier", f"frontier({i})", _snap(field, xy, params.snap_m), None, False))
+    nodes = thin_nodes(belief.node_ids, belief.node_xy, params.node_spacing_m, params.max_nodes)
+    frontiers = np.asarray(frontiers, float).reshape(-1, 2)
+    cells = snap_cells(field, [xy for _, xy in nodes] + list(frontiers), params.snap_m)
+    candidates = [("node", f"node({nid})", cell, None, False) for (nid, _), cell in zip(nodes, cells)]
+    candidates += [("frontier", f"frontier({i})", cell, None, False) for i, cell in enumerate(cells[len(nodes):])]
     ml = belief.samples[int(np.argmax(belief.weights))] if belief.samples else None
     covered = [r.extent for r in ml.regions.values() if r.observed and len(r.extent) >= 3] if ml else []
     for i, cell in enumerate(places(field, chair_xy, belief.node_xy, covered, params)):
@@ -164,15 +167,18 @@ def action_set(belief: Belief, field: DistanceField, chair_xy, frontiers,
         if not inside:
             cell = nearest_reachable_cell(field, belief.mean_region_center(rid))
         candidates.append(("region", f"region(r{rid})", cell, rid, inside))
+    ends = field.grid.xy_of([cell for _, _, cell, _, _ in candidates if cell is not None]).reshape(-1, 2)
+    travel = iter(np.hypot(ends[:, 0] - chair_xy[0], ends[:, 1] - chair_xy[1]).tolist())
     seen_cells, chosen = set(), []
     for kind, label, cell, rid, inside in candidates:
-        if cell is None or (cell in seen_cells and kind != "region") or not np.isfinite(field.dist[cell]):
+        if cell is None:
             continue
         # An action into a region may end just past its edge; one towards a
         # region it cannot reach must move the chair, or choosing it again
         # from where it ended would hold the chair still.
         near = params.min_region_travel_m if inside else params.min_travel_m
-        if np.hypot(*(field.grid.xy_of(cell) - chair_xy)) < near:
+        gap = next(travel)
+        if (cell in seen_cells and kind != "region") or gap < near or not np.isfinite(field.dist[cell]):
             continue
         seen_cells.add(cell)
         chosen.append((kind, label, cell, rid))

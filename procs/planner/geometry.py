@@ -18,6 +18,15 @@ def stack_polygons(polys) -> np.ndarray:
     return out
 
 
+def _edges(polys: np.ndarray) -> tuple:
+    """(ax, ay, bx, by), each (V, S): every polygon's edges a -> b. Vertices
+    come first so that the reductions over them run along whole rows: numpy
+    reduces a short last axis one element at a time."""
+    a = polys.transpose(1, 0, 2)
+    b = np.roll(a, -1, axis=0)
+    return a[..., 0], a[..., 1], b[..., 0], b[..., 1]
+
+
 def points_in_polygons(points: np.ndarray, polys: np.ndarray) -> np.ndarray:
     """(S, N) bool: point n lies inside polygon s (crossing number)."""
     points = np.asarray(points, float).reshape(-1, 2)
@@ -33,27 +42,24 @@ def points_in_polygons(points: np.ndarray, polys: np.ndarray) -> np.ndarray:
     x, y = points[:, 0], points[:, 1]
     near = ((x >= lo[:, None, 0]) & (x <= hi[:, None, 0]) & (y >= lo[:, None, 1]) & (y <= hi[:, None, 1]))
     s, n = np.nonzero(near)
-    a = polys[s]                                  # (K, V, 2)
-    b = np.roll(polys, -1, axis=1)[s]
-    p = points[n][:, None, :]                     # (K, 1, 2)
-    ay, by, py = a[..., 1], b[..., 1], p[..., 1]
+    ax, ay, bx, by = (e[:, s] for e in _edges(polys))      # (V, K)
+    px, py = x[n], y[n]
     straddles = (ay > py) != (by > py)
     with np.errstate(divide="ignore", invalid="ignore"):
-        x_cross = a[..., 0] + (py - ay) * (b[..., 0] - a[..., 0]) / (by - ay)
-    crossings = straddles & (p[..., 0] < x_cross)
-    near[s, n] = crossings.sum(-1) % 2 == 1
+        x_cross = ax + (py - ay) * (bx - ax) / (by - ay)
+    near[s, n] = (straddles & (px < x_cross)).sum(0) % 2 == 1
     return near
 
 
 def distance_to_boundaries(points: np.ndarray, polys: np.ndarray) -> np.ndarray:
     """(S, N) distance from each point to each polygon's boundary, m."""
-    a = polys[:, None, :, :]
-    d = np.roll(polys, -1, axis=1)[:, None, :, :] - a
-    ap = points[None, :, None, :] - a
-    dd = (d ** 2).sum(-1)
-    t = np.clip(np.where(dd > 0, (ap * d).sum(-1) / np.where(dd > 0, dd, 1.0), 0.0), 0.0, 1.0)
-    gap = ap - t[..., None] * d
-    return np.sqrt((gap ** 2).sum(-1)).min(-1)
+    ax, ay, bx, by = (e[..., None] for e in _edges(polys))   # (V, S, 1)
+    dx, dy = bx - ax, by - ay
+    apx, apy = points[:, 0] - ax, points[:, 1] - ay          # (V, S, N)
+    dd = dx * dx + dy * dy
+    t = np.clip(np.where(dd > 0, (apx * dx + apy * dy) / np.where(dd > 0, dd, 1.0), 0.0), 0.0, 1.0)
+    gx, gy = apx - t * dx, apy - t * dy
+    return np.sqrt(gx * gx + gy * gy).min(0)
 
 
 def distance_to_polygons(points: np.ndarray, polys: np.ndarray) -> tuple:
