@@ -8,7 +8,7 @@ from procs.language import corpus
 from procs.language.behaviors import context_from_semantic_map
 from procs.language.model import LanguageModel
 
-from language_maps import office_wing, semantic_map
+from language_maps import office_wing, region, semantic_map
 
 
 @pytest.fixture(scope="module")
@@ -88,3 +88,37 @@ def test_landmark_phrases_keep_the_region_goal(model):
         steps = u.behaviours[0][0].steps
         assert steps[-2:] == (f"navigate({goal})", "stop"), (text, steps)
         assert goal.split(":")[1] in u.annotations[0][0], (text, u.annotations[0])
+
+
+def test_behaviours_name_regions_the_map_distribution_holds(model):
+    """A kitchen hypothesis fits "down the hallway" better, but only 1 % of
+    the particles hold it: the behaviour names the one the others hold, and
+    at an even split the better fit wins."""
+    hall = [region(1, "hallway", (4, 0, 24, 3)), region(2, "office", (0, 0, 4, 4))]
+    most = hall + [region(8, "kitchen", (8, 3, 12, 6), observed=False)]
+    few = hall + [region(9, "kitchen", (24, 0, 28, 4), observed=False)]
+    text = "go to the kitchen that is down the hallway"
+    picks = {}
+    for w in (0.5, 0.01):
+        ctx = context_from_semantic_map(semantic_map([(1 - w, most), (w, few)]))
+        picks[w] = model.understand(text, ctx).behaviours[0][0].steps[0]
+    assert picks == {0.5: "navigate(r9)", 0.01: "navigate(r8)"}
+
+
+def test_behaviours_weigh_the_regions_they_name_by_their_existence(model):
+    """The same geometry, r9 held by every particle or by half of them: a
+    behaviour naming r9 keeps half its probability relative to one that
+    does not, and the total stays what the beam found."""
+    hall = [region(1, "hallway", (4, 0, 24, 3)), region(2, "office", (0, 0, 4, 4))]
+    a = hall + [region(8, "kitchen", (16, 3, 20, 6), observed=False)]
+    b = a + [region(9, "kitchen", (24, 0, 28, 4), observed=False)]
+    text = "go to the kitchen that is down the hallway"
+    every = dict(model.understand(text, context_from_semantic_map(semantic_map([(1.0, b)]))).behaviours)
+    half = dict(model.understand(text, context_from_semantic_map(semantic_map([(0.5, a), (0.5, b)]))).behaviours)
+    top = max(every, key=every.get)
+    assert not any("r9" in s for s in top.steps + top.constraints)
+    named = [beh for beh in every if any("r9" in s for s in beh.steps + beh.constraints)]
+    assert named and all(beh in half for beh in named)
+    for beh in named:
+        assert half[beh] / half[top] == pytest.approx(0.5 * every[beh] / every[top], rel=1e-9)
+    assert sum(half.values()) == pytest.approx(sum(every.values()), rel=1e-9)

@@ -8,6 +8,7 @@ command names but the map lacks becomes the placeholder `type:T`, so a
 behaviour exists before any hypothesis does (docs/protocol.md).
 """
 import math
+import re
 from dataclasses import dataclass
 
 from .. import vocab
@@ -17,6 +18,7 @@ from .tree import Tree
 from .words import DEFAULT_OBJECTIVE, region_name, relation_name
 
 _KIND_ORDER = {S.TURN: 0, S.TRAV: 1, S.NAV: 2, S.NAVSUB: 2, S.STOP: 3}
+_REGION_NAME = re.compile(r"\br\d+\b")
 
 
 @dataclass(frozen=True)
@@ -29,8 +31,17 @@ class Behaviour:
         return (self.steps, self.objective, self.constraints)
 
 
-def context_from_semantic_map(msg) -> MapContext:
-    """The union over particles of their regions, weighted (semantic_map_t)."""
+MIN_OBJECT_P = 0.05
+
+
+def context_from_semantic_map(msg, min_p: float = MIN_OBJECT_P) -> MapContext:
+    """The union over particles of their regions, weighted (semantic_map_t).
+    Regions the particles holding them weigh less than min_p together are
+    left out: the words would otherwise pick a hypothesis 1 particle in 100
+    holds when it fits "down the hallway" a little better than the one all
+    the others hold (the planner then heads for a region 99 of its 100 map
+    samples lack). A type left without regions is the placeholder, as on an
+    empty map."""
     acc = {}
     for particle in msg.particles:
         for r in particle.regions:
@@ -47,12 +58,15 @@ def context_from_semantic_map(msg) -> MapContext:
             if a["poly"] is None and r.npoints >= 3:
                 a["poly"] = tuple((float(x), float(y)) for x, y in r.extent)
     objects = []
+    total = sum(max(float(p.weight), 1e-12) for p in msg.particles)
     for rid in sorted(acc):
         a = acc[rid]
+        if a["w"] < min_p * total:
+            continue
         rtype = max(a["types"], key=a["types"].get)
         center = (a["cx"] / a["w"], a["cy"] / a["w"])
         poly = a["poly"] or _square(center, 1.0)
-        objects.append(MapObject(f"r{rid}", rtype, a["observed"], center, poly, min(1.0, a["w"])))
+        objects.append(MapObject(f"r{rid}", rtype, a["observed"], center, poly, min(1.0, a["w"] / total)))
     chair = (0.0, 0.0, 0.0)
     node = {nid: xy for nid, xy in zip(msg.node_ids, msg.node_xy)}
     if msg.current_node in node:
@@ -95,6 +109,18 @@ def behaviour_of(tree: Tree, root_symbols=None) -> Behaviour:
     objectives = sorted(s for s, p in parts.items() if p.kind == S.OBJECTIVE)
     constraints = tuple(sorted(s for s, p in parts.items() if p.kind == S.CON))
     return Behaviour(tuple(steps), objectives[0] if objectives else DEFAULT_OBJECTIVE, constraints)
+
+
+def existence(b: Behaviour, ctx: MapContext) -> float:
+    """The probability that every region b names exists: the product of
+    their particles' weights (MapObject.p; 1 for a placeholder or an object
+    every particle holds)."""
+    p = 1.0
+    for name in sorted(set(_REGION_NAME.findall(" ".join(b.steps + b.constraints)))):
+        obj = ctx.by_id.get(name)
+        if obj is not None:
+            p *= obj.p
+    return p
 
 
 def _object_words(obj_id: str, ctx: MapContext | None) -> str:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .behaviors import behaviour_of
+from .behaviors import behaviour_of, existence
 from .dcg import infer, training_rows
 from .features import (RULES_ANNOTATION, RULES_BEHAVIOUR, FeatureIndex, _rule_names, annotation_space,
                        behaviour_space, map_objects, rule_space)
@@ -170,14 +170,8 @@ class LanguageModel:
         tree = u.parse.tree
         ann = self.ground_annotations(tree, method, beam)
         u.annotations = [(tuple(sorted(s)), p) for s, p, _ in ann.ranked[:k]]
-        ctx = ctx or MapContext()
-        beh = self.ground_behaviours(tree, ctx, method, beam)
-        merged = {}
-        for syms, p, g in beh.ranked:
-            b = behaviour_of(g.tree(tree))
-            merged[b] = merged.get(b, 0.0) + p
-        u.behaviours = sorted(merged.items(), key=lambda kv: -kv[1])[:k]
-        u.factors = {"annotation": ann.factors, "behaviour": beh.factors}
+        u.behaviours, factors = self.behaviours(tree, ctx or MapContext(), method, k, beam)
+        u.factors = {"annotation": ann.factors, "behaviour": factors}
         u.ms = (time.perf_counter() - t0) * 1000
         return u
 
@@ -185,6 +179,26 @@ class LanguageModel:
         if method == "dcg":
             return infer(tree, self.ann_space, self.ann, self.resolve, beam)
         return infer(tree, self.ann_space, self.ann, self.resolve, beam, self.ann_rules, self.ann_rule_space)
+
+    def behaviours(self, tree, ctx: MapContext, method: str = "hdcg", k: int = 5, beam: int = 3) -> tuple:
+        """([(Behaviour, p)] best first, factors evaluated): the behaviours of
+        the grounded trees, equal ones merged, each weighted by the
+        probability that the regions it names exist. The map objects are the
+        union of every particle's regions, so without that weight a
+        hypothesis one particle in a hundred holds wins over the one every
+        particle holds by fitting the words a little better (the planner then
+        heads for a region 99 of its 100 map samples lack)."""
+        inf = self.ground_behaviours(tree, ctx, method, beam)
+        merged = {}
+        for _, p, g in inf.ranked:
+            b = behaviour_of(g.tree(tree))
+            merged[b] = merged.get(b, 0.0) + p
+        weighted = {b: p * existence(b, ctx) for b, p in merged.items()}
+        # keep the total mass the beam found (exactly so when every region exists)
+        z = sum(weighted.values())
+        scale = sum(merged.values()) / z if z > 0 else 1.0
+        ranked = sorted(((b, p * scale) for b, p in weighted.items()), key=lambda kv: -kv[1])
+        return ranked[:k], inf.factors
 
     def ground_behaviours(self, tree, ctx: MapContext, method: str = "hdcg", beam: int = 3):
         space = self.behaviour_space(ctx)

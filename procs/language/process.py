@@ -13,23 +13,13 @@ from chairlcm import annotation_set_t, annotation_t, behavior_set_t, behavior_t,
 
 from .. import channels
 from ..runtime import Process, run_standalone
-from .behaviors import behaviour_of, context_from_semantic_map
+from .behaviors import context_from_semantic_map
 from .geometry import MapContext
 from .model import MODEL_DIR, LanguageModel
 from .response import respond
 
 log = logging.getLogger("chair.language")
 MAX_TEXT = 100_000      # characters kept of a command; the model refuses long ones anyway
-
-
-def behaviour_distribution(model: LanguageModel, tree, ctx: MapContext, method: str, k: int):
-    """[(Behaviour, p)] best first, behaviours of equal content merged."""
-    inf = model.ground_behaviours(tree, ctx, method)
-    merged = {}
-    for _, p, g in inf.ranked:
-        b = behaviour_of(g.tree(tree))
-        merged[b] = merged.get(b, 0.0) + p
-    return sorted(merged.items(), key=lambda kv: -kv[1])[:k]
 
 
 def _changed(old, new, tolerance: float) -> bool:
@@ -116,7 +106,7 @@ class LanguageProcess(Process):
         if self.command is None or self.command[1].parse is None:
             return
         self.last_ground_us = now
-        new = behaviour_distribution(self.model, self.command[1].parse.tree, self.ctx, self.method, self.k)
+        new, _ = self.model.behaviours(self.command[1].parse.tree, self.ctx, self.method, self.k)
         if _changed(self.published, new, self.tolerance):
             self.command[1].behaviours = new
             self._publish_behaviours(new)
