@@ -31,6 +31,13 @@ WHEEL_TORQUE = 40.0
 #: encoder frames' 100 Hz, reading the wheels between steps at their speeds (wheel_angles)
 PHYSICS_HZ = 50.0
 WHEEL_FRICTION = 2.0
+#: Bullet's solver stops its (at most 50) passes of a step once a pass's impulse corrections, squared,
+#: sum to less than this, (N s)^2: under 0.3 N of force over a 50 Hz step on a 1060 N chair. At
+#: pybullet's 1e-7 a driving step cost 220 us here, at this 130 us (benchmarks/sim_rtf.py: the
+#: physics step is most of `fast`). The drives of tests/test_sim_drive.py and sim_rtf.py end within
+#: 1.3 cm and 0.25 degrees of where they ended at 1e-7, about as close as at 100 Hz (test; 1e-4
+#: bought no more time and moved them 2-3 cm; 1e-5 half the time and half the distance)
+SOLVER_RESIDUAL = 3e-5
 CASTER_LINKS = ("front_left_caster", "front_right_caster", "rear_left_caster", "rear_right_caster")
 
 
@@ -59,7 +66,8 @@ class PhysicsChair:
         pb.setGravity(0, 0, -9.81)
         # one solver pass per step: at 50 Hz a straight drive and a turn on the
         # spot match their results at 100 Hz within millimetres
-        pb.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSubSteps=1, deterministicOverlappingPairs=1)
+        pb.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSubSteps=1, deterministicOverlappingPairs=1,
+                                     solverResidualThreshold=SOLVER_RESIDUAL)
         # headless, physics needs only collision shapes; with a window, the scene to look at
         if gui:
             build_scene(pb, world)

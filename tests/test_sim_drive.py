@@ -190,3 +190,15 @@ def test_physics_at_its_default_rate_drives_as_at_twice_the_rate():
     assert np.hypot(*(coarse[0][:2] - fine[0][:2])) < 0.05
     assert abs(wrap_angle(coarse[0][2] - fine[0][2])) < math.radians(1.0)
     assert np.hypot(*(np.subtract(coarse[1].pos[:2], fine[1].pos[:2]))) < 0.05
+
+
+def test_the_solver_tolerance_drives_as_bullets_own(monkeypatch):
+    """pybullet's solver stops at sim.physics.SOLVER_RESIDUAL, not at its own
+    1e-7: the turning drive ends within a centimetre and a quarter degree of
+    where it ends at 1e-7 (0.3 cm and 0.07 degrees here)."""
+    import sim.physics
+    ours = _turning_drive()
+    monkeypatch.setattr(sim.physics, "SOLVER_RESIDUAL", 1e-7)
+    bullets = _turning_drive()
+    assert np.hypot(*(ours[0][:2] - bullets[0][:2])) < 0.01
+    assert abs(wrap_angle(ours[0][2] - bullets[0][2])) < math.radians(0.25)
