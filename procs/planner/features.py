@@ -65,32 +65,41 @@ def ground(sample, ref: ObjectRef, chair_xy):
 
 
 def landmark_table(belief: Belief, ref: ObjectRef | None, chair_xy) -> LandmarkTable:
-    S = len(belief.samples)
-    present, observed, area = np.zeros(S, bool), np.zeros(S), np.zeros(S)
-    index = np.zeros(S, int)
     polys, keys = [_FAR], {}
+    known = {}                 # id(region) -> (observed, area, polygon): samples share Region objects
+    found = []
     for i, s in enumerate(belief.samples):
         r = ground(s, ref, chair_xy)
         if r is None or len(r.extent) < 3:
             continue
-        present[i], observed[i], area[i] = True, float(r.observed), r.area
-        key = r.extent.tobytes()
-        if key not in keys:
-            keys[key] = len(polys)
-            polys.append(r.extent)
-        index[i] = keys[key]
+        row = known.get(id(r))
+        if row is None:
+            key = r.extent.tobytes()
+            if key not in keys:
+                keys[key] = len(polys)
+                polys.append(r.extent)
+            row = known[id(r)] = (float(r.observed), r.area, keys[key])
+        found.append((i, *row))
+    S = len(belief.samples)
+    present, observed, area, index = np.zeros(S, bool), np.zeros(S), np.zeros(S), np.zeros(S, int)
+    if found:
+        i, obs, ar, idx = (np.array(c) for c in zip(*found))
+        present[i], observed[i], area[i], index[i] = True, obs, ar, idx
     return LandmarkTable(present, observed, area, stack_polygons(polys), index)
 
 
-def _relation(actions, pts, chair_xy, table: LandmarkTable):
+def _relation(pts, chair_xy, table: LandmarkTable):
     """Distances to the landmark (0 inside) at the start (S,) and end (S, A),
-    the depth of the end inside it (S, A; 0 outside), and the (S, A, P)
+    the depth of the end inside it (S, A; 0 outside), and the (S, P, A)
     inside tests of the path points (the last point is the end)."""
     A, P = pts.shape[:2]
-    q = np.vstack([np.asarray(chair_xy, float)[None], pts[:, -1]])
+    chair = np.asarray(chair_xy, float)[None]
+    q = np.vstack([chair, pts[:, -1]])
     to_edge = distance_to_boundaries(q, table.polys)                  # (U, A + 1)
-    inside = points_in_polygons(pts.reshape(-1, 2), table.polys).reshape(-1, A, P)
-    q_in = np.concatenate([points_in_polygons(q[:1], table.polys), inside[:, :, -1]], axis=1)
+    # Point-major, so that reductions over a path's points run along rows.
+    tested = points_in_polygons(np.vstack([chair, pts.transpose(1, 0, 2).reshape(-1, 2)]), table.polys)
+    inside = tested[:, 1:].reshape(-1, P, A)
+    q_in = np.concatenate([tested[:, :1], inside[:, -1]], axis=1)
     d = np.where(q_in, 0.0, to_edge)[table.index]
     depth = np.where(q_in, to_edge, 0.0)[table.index]
     return d[:, 0], d[:, 1:], depth, inside[table.index]
@@ -107,23 +116,22 @@ def action_features(actions, belief: Belief, step: Step, behaviour: Behaviour, c
     phi[:, :, col["length"]] = (np.array([a.length for a in actions]) / DIST_SCALE_M)[:, None]
     phi[:, :, col["turn"]] = (np.array([a.turn for a in actions]) / np.pi)[:, None]
     phi[:, :, col["unknown_frac"]] = np.array([a.unknown_frac for a in actions])[:, None]
-    for kind in KINDS:
-        phi[:, :, col["is_" + kind]] = (kinds == kind).astype(float)[:, None]
+    phi[:, :, [col["is_" + k] for k in KINDS]] = (kinds[:, None] == np.array(KINDS)).astype(float)[:, None, :]
 
     goal = landmark_table(belief, step.target, chair_xy)
     present = goal.present.astype(float)[None, :]                      # (1, S)
-    d0, d1, depth, inside = _relation(actions, pts, chair_xy, goal)    # (S,), (S, A), (S, A + 1), (S, A, P)
+    d0, d1, depth, inside = _relation(pts, chair_xy, goal)             # (S,), (S, A), (S, A + 1), (S, P, A)
     d0 = np.where(goal.present, d0, 0.0) / DIST_SCALE_M
     d1 = np.where(goal.present[:, None], d1, 0.0).T / DIST_SCALE_M     # (A, S)
     depth = np.where(goal.present[:, None], depth, 0.0).T              # (A + 1, S), m; row 0: the chair
-    end_in = inside[:, :, -1].T.astype(float)
+    end_in = inside[:, -1].T.astype(float)
     phi[:, :, col["present"]] = present
     phi[:, :, col["observed"]] = goal.observed[None, :]
     phi[:, :, col["area"]] = goal.area[None, :] / AREA_SCALE_M2
     phi[:, :, col["d_start"]] = d0[None, :]
     phi[:, :, col["d_end"]] = d1
     phi[:, :, col["d_delta"]] = d1 - d0[None, :]
-    phi[:, :, col["enters"]] = inside.any(-1).T.astype(float)
+    phi[:, :, col["enters"]] = inside.any(1).T.astype(float)
     phi[:, :, col["end_inside"]] = end_in
     phi[:, :, col["end_depth"]] = np.minimum(depth[1:], DEPTH_CAP_M)
     phi[:, :, col["stop_inside"]] = is_stop[:, None] * end_in
@@ -134,10 +142,10 @@ def action_features(actions, belief: Belief, step: Step, behaviour: Behaviour, c
     constraints = behaviour.constraints_on(step)
     if constraints:
         lm = landmark_table(belief, constraints[0].landmark, chair_xy)
-        c0, c1, _, c_in = _relation(actions, pts, chair_xy, lm)
+        c0, c1, _, c_in = _relation(pts, chair_xy, lm)
         ok = lm.present[:, None]
         phi[:, :, col["c_present"]] = lm.present.astype(float)[None, :]
-        phi[:, :, col["c_inside_frac"]] = np.where(ok, c_in.mean(-1), 0.0).T
+        phi[:, :, col["c_inside_frac"]] = np.where(ok, c_in.mean(1), 0.0).T
         phi[:, :, col["c_delta"]] = np.where(ok, c1 - c0[:, None], 0.0).T / DIST_SCALE_M
     return phi
 

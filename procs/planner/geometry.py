@@ -9,13 +9,10 @@ import numpy as np
 
 def stack_polygons(polys) -> np.ndarray:
     """(S, V, 2) from a list of (V_i, 2) polygons (each with >= 1 vertex)."""
-    vmax = max(len(p) for p in polys)
-    out = np.empty((len(polys), vmax, 2))
-    for i, p in enumerate(polys):
-        p = np.asarray(p, float)
-        out[i, :len(p)] = p
-        out[i, len(p):] = p[-1]
-    return out
+    sizes = np.array([len(p) for p in polys])
+    flat = np.concatenate([np.asarray(p, float).reshape(-1, 2) for p in polys])
+    start = np.cumsum(sizes) - sizes
+    return flat[start[:, None] + np.minimum(np.arange(sizes.max()), sizes[:, None] - 1)]
 
 
 def _edges(polys: np.ndarray) -> tuple:
@@ -30,25 +27,34 @@ def _edges(polys: np.ndarray) -> tuple:
 def points_in_polygons(points: np.ndarray, polys: np.ndarray) -> np.ndarray:
     """(S, N) bool: point n lies inside polygon s (crossing number)."""
     points = np.asarray(points, float).reshape(-1, 2)
+    edges = _edges(polys)
     # Most pairs are far apart (a path against a small hypothesized room), so
     # only those inside a polygon's bounding box get the crossing test. A
     # point above or below the box straddles no edge, one right of it crosses
     # none, one left of it crosses every straddling edge, an even number: all
     # outside, as the full test says. The margin covers the rounding of the
     # crossing's x, which can overshoot the box by a few ulps.
-    lo, hi = polys.min(1), polys.max(1)
+    lo = np.stack([edges[0].min(0), edges[1].min(0)], axis=1)
+    hi = np.stack([edges[0].max(0), edges[1].max(0)], axis=1)
     margin = 1e-9 * (1.0 + np.abs(lo) + np.abs(hi))
     lo, hi = lo - margin, hi + margin
     x, y = points[:, 0], points[:, 1]
-    near = ((x >= lo[:, None, 0]) & (x <= hi[:, None, 0]) & (y >= lo[:, None, 1]) & (y <= hi[:, None, 1]))
-    s, n = np.nonzero(near)
-    ax, ay, bx, by = (e[:, s] for e in _edges(polys))      # (V, K)
+    # The pairs within a box's x range, from the points sorted by x; then its y range.
+    order = np.argsort(x)
+    first = np.searchsorted(x[order], lo[:, 0], "left")
+    count = np.searchsorted(x[order], hi[:, 0], "right") - first
+    s = np.repeat(np.arange(len(polys)), count)
+    n = order[np.arange(count.sum()) + np.repeat(first - (np.cumsum(count) - count), count)]
+    keep = (y[n] >= lo[s, 1]) & (y[n] <= hi[s, 1])
+    s, n = s[keep], n[keep]
+    ax, ay, bx, by = (e[:, s] for e in edges)      # (V, K)
     px, py = x[n], y[n]
     straddles = (ay > py) != (by > py)
     with np.errstate(divide="ignore", invalid="ignore"):
         x_cross = ax + (py - ay) * (bx - ax) / (by - ay)
-    near[s, n] = (straddles & (px < x_cross)).sum(0) % 2 == 1
-    return near
+    inside = np.zeros((len(polys), len(points)), bool)
+    inside[s, n] = (straddles & (px < x_cross)).sum(0) % 2 == 1
+    return inside
 
 
 def distance_to_boundaries(points: np.ndarray, polys: np.ndarray) -> np.ndarray:
