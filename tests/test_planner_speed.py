@@ -3,8 +3,9 @@ one-at-a-time definitions they replace in a decision: equal to the bit."""
 import numpy as np
 import pytest
 
-from procs.planner.geometry import (distance_to_boundaries, heading_change, heading_changes, path_length,
-                                    path_lengths, points_in_polygons, resample_path, resample_paths)
+from procs.planner.geometry import (distance_to_boundaries, heading_change, path_length, path_shapes,
+                                    points_in_polygons, resample_path, resample_paths, stack_polygons)
+from procs.planner.actions import snap_cells
 from procs.planner.gridplan import distances_from, nearest_free_cell, planning_grid
 
 
@@ -27,13 +28,14 @@ def _grid_paths(rng, n):
 def test_batched_path_geometry_equals_one_path_at_a_time():
     rng = np.random.default_rng(0)
     paths = _grid_paths(rng, 300) + [rng.normal(size=(int(rng.integers(2, 50)), 2)) * 5 for _ in range(50)]
-    assert path_lengths(paths).tolist() == [path_length(p) for p in paths]
-    assert heading_changes(paths).tolist() == [heading_change(p) for p in paths]
-    assert heading_changes(paths, 0.3).tolist() == [heading_change(p, 0.3) for p in paths]
+    lengths, turns = path_shapes(paths)
+    assert lengths.tolist() == [path_length(p) for p in paths]
+    assert turns.tolist() == [heading_change(p) for p in paths]
+    assert path_shapes(paths, 0.3)[1].tolist() == [heading_change(p, 0.3) for p in paths]
     counts = rng.integers(1, 40, size=len(paths))
     assert np.array_equal(resample_paths(paths, counts),
                           np.concatenate([resample_path(p, int(n)) for p, n in zip(paths, counts)]))
-    assert len(heading_changes([])) == 0 and len(path_lengths([])) == 0
+    assert [len(x) for x in path_shapes([])] == [0, 0]
 
 
 def _crossing_number(points, polys):
@@ -96,3 +98,37 @@ def test_paths_to_many_cells_equal_each_path_walked_alone(pad_m):
             chain.append(int(field.pred[chain[-1]]))
         assert np.array_equal(path, grid.xy_of(np.array(chain[::-1], int)).reshape(-1, 2))
         assert np.array_equal(field.path_to(cell), path)
+
+
+def _snap(field, xy, snap_m):
+    """One point: the reachable cell nearest to it in the window clipped to the grid."""
+    g = field.grid
+    k = int(np.ceil(snap_m / g.resolution))
+    r, c = g.cell_of(xy)
+    h, w = g.shape
+    rr, cc = np.mgrid[max(0, r - k):min(h, r + k + 1), max(0, c - k):min(w, c + k + 1)]
+    flat = (rr * w + cc).ravel()
+    flat = flat[np.isfinite(field.dist[flat])]
+    if not len(flat):
+        return None
+    return int(flat[np.argmin(((g.xy_of(flat) - xy) ** 2).sum(-1))])
+
+
+def test_snapping_many_points_equals_one_at_a_time():
+    rng = np.random.default_rng(3)
+    cells = np.where(rng.random((60, 90)) < 0.05, 100, 0).astype(np.int8)
+    cells[30, :] = 100                                     # the north half unreachable
+    grid = planning_grid(cells, 0.1, (0.0, 0.0), inflation_m=0.2)
+    field = distances_from(grid, nearest_free_cell(grid, (1.0, 1.0)))
+    # On cell centres and edges (ties), beyond the grid's edges, in the unreachable half.
+    xys = np.vstack([rng.uniform(-2, 11, (300, 2)), rng.integers(-5, 95, (100, 2)) * 0.1,
+                     rng.integers(-5, 95, (100, 2)) * 0.1 + 0.05])
+    snapped = snap_cells(field, xys, 1.5)
+    assert snapped == [_snap(field, xy, 1.5) for xy in xys]
+    assert None in snapped and snap_cells(field, [], 1.5) == []
+
+
+def test_stacked_polygons_repeat_their_last_vertex():
+    polys = [np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), np.array([[5.0, 5.0]]), [[2, 2], [3, 2], [3, 3], [2, 3]]]
+    assert stack_polygons(polys).tolist() == [[[0, 0], [1, 0], [0, 1], [0, 1]], [[5, 5]] * 4,
+                                              [[2, 2], [3, 2], [3, 3], [2, 3]]]

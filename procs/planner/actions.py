@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .belief import Belief
-from .geometry import heading_changes, path_lengths, points_in_polygons, resample_paths, stack_polygons
+from .geometry import path_shapes, points_in_polygons, resample_paths, stack_polygons
 from .gridplan import DistanceField
 
 KINDS = ("stop", "node", "frontier", "place", "region")
@@ -50,20 +50,25 @@ def snap_cells(field: DistanceField, xys, snap_m: float) -> list:
     """For each point, the reachable cell nearest to it within snap_m, or None."""
     g = field.grid
     xys = np.asarray(xys, float).reshape(-1, 2)
+    if not len(xys):
+        return []
     k = int(np.ceil(snap_m / g.resolution))
     h, w = g.shape
     r, c = g.cell_of(xys)
-    dr, dc = np.mgrid[-k:k + 1, -k:k + 1].reshape(2, 1, -1)
-    rr, cc = r[:, None] + dr, c[:, None] + dc             # (Q, window), row by row
-    flat = rr * w + cc
-    ok = (rr >= 0) & (rr < h) & (cc >= 0) & (cc < w)
-    ok[ok] = np.isfinite(field.dist[flat[ok]])
-    xy = g.xy_of(np.where(ok, flat, 0))
-    dx, dy = xy[..., 0] - xys[:, None, 0], xy[..., 1] - xys[:, None, 1]
+    rr = r[:, None] + np.arange(-k, k + 1)                 # (Q, window side)
+    cc = c[:, None] + np.arange(-k, k + 1)
+    # A cell's centre as xy_of computes it, row and column apart.
+    dx = g.origin[0] + (cc + 0.5) * g.resolution - xys[:, :1]
+    dy = g.origin[1] + (rr + 0.5) * g.resolution - xys[:, 1:]
+    flat = np.clip(rr, 0, h - 1)[:, :, None] * w + np.clip(cc, 0, w - 1)[:, None, :]   # (Q, side, side)
+    ok = (((rr >= 0) & (rr < h))[:, :, None] & ((cc >= 0) & (cc < w))[:, None, :]
+          & np.isfinite(field.dist[flat]))
     # Outside the grid or unreachable: never nearest. The first of equals wins,
     # in the window's row order, as it would in a window clipped to the grid.
-    best = np.argmin(np.where(ok, dx * dx + dy * dy, np.inf), axis=1)
-    return [int(flat[q, b]) if ok[q].any() else None for q, b in enumerate(best.tolist())]
+    d2 = np.where(ok, (dx * dx)[:, None, :] + (dy * dy)[:, :, None], np.inf).reshape(len(xys), -1)
+    best = np.argmin(d2, axis=1)
+    return [int(f[b]) if o.any() else None for f, o, b in zip(flat.reshape(len(xys), -1), ok.reshape(len(xys), -1),
+                                                               best.tolist())]
 
 
 def region_entry_cell(field: DistanceField, extent: np.ndarray, params: ActionParams) -> int | None:
@@ -97,9 +102,10 @@ def _actions_to(field: DistanceField, chosen) -> list:
     g = field.grid
     paths = np.split(g.xy_of(flat), np.cumsum(sizes)[:-1])
     unknown = np.add.reduceat(g.unknown.ravel()[flat], np.cumsum(sizes) - sizes, dtype=int) / sizes
+    lengths, turns = path_shapes(paths)
     return [Action(kind, label, path[-1].copy(), path, length, turn, frac, rid)
             for (kind, label, _, rid), path, length, turn, frac
-            in zip(chosen, paths, path_lengths(paths).tolist(), heading_changes(paths).tolist(), unknown.tolist())]
+            in zip(chosen, paths, lengths.tolist(), turns.tolist(), unknown.tolist())]
 
 
 def stop_action(chair_xy) -> Action:
@@ -127,9 +133,7 @@ def places(field: DistanceField, chair_xy, visited_xy, covered, params: ActionPa
     g = field.grid
     step = max(1, int(round(params.place_spacing_m / g.resolution)))
     clear = max(1, int(round(params.place_clearance_m / g.resolution)))
-    lattice = np.zeros(g.shape, bool)
-    lattice[::step, ::step] = True
-    flat = np.flatnonzero((g.seen_free(clear) & lattice).ravel())
+    flat = g.seen_free_lattice(step, clear)
     flat = flat[np.isfinite(field.dist[flat])]
     if not len(flat):
         return []

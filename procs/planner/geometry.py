@@ -120,14 +120,6 @@ def _lengths_of(starts, sizes, seg) -> np.ndarray:
     return np.array([seg[i:i + m - 1].sum() if m > 1 else 0.0 for i, m in zip(starts.tolist(), sizes.tolist())])
 
 
-def path_lengths(paths) -> np.ndarray:
-    """(A,) path_length of every path, to the bit."""
-    if not len(paths):
-        return np.zeros(0)
-    _, starts, sizes, seg = _end_to_end(paths)
-    return _lengths_of(starts, sizes, seg)
-
-
 def _resample(pts, starts, sizes, seg, counts) -> np.ndarray:
     counts = np.asarray(counts, int)
     out = np.empty((counts.sum(), 2))
@@ -160,27 +152,26 @@ def resample_paths(paths, counts) -> np.ndarray:
     return _resample(*_end_to_end(paths), counts)
 
 
-def heading_changes(paths, spacing_m: float = 0.5) -> np.ndarray:
-    """(A,) heading_change of every path, to the bit, in one pass over all of them."""
-    turns = np.zeros(len(paths))
+def path_shapes(paths, spacing_m: float = 0.5) -> tuple:
+    """(lengths (A,), turns (A,)): path_length and heading_change of every
+    path, to the bit, in one pass over all of them."""
     if not len(paths):
-        return turns
+        return np.zeros(0), np.zeros(0)
     pts, starts, sizes, seg = _end_to_end(paths)
     lengths = _lengths_of(starts, sizes, seg)
+    turns = np.zeros(len(paths))
     bent = np.flatnonzero(lengths >= 2 * spacing_m)
     if not len(bent):
-        return turns
+        return lengths, turns
     counts = (lengths[bent] / spacing_m).astype(int) + 1
     pts = _resample(pts, starts[bent], sizes[bent], seg, counts)
     # Rows joining one path to the next are junk; each path reads its own.
-    # The headings are taken on strided columns like heading_change's: numpy
-    # has a SIMD arctan2 for contiguous arrays that may differ in the last bit.
     d = np.diff(pts, axis=0)
     yaw = np.arctan2(d[:, 1], d[:, 0])
     turn = np.abs(np.angle(np.exp(1j * np.diff(yaw))))
     first = np.cumsum(counts) - counts
     turns[bent] = [turn[j:j + n - 2].sum() for j, n in zip(first.tolist(), counts.tolist())]
-    return turns
+    return lengths, turns
 
 
 def truncate_path(path: np.ndarray, max_m: float) -> np.ndarray:

@@ -9,6 +9,8 @@ can be reached). One Dijkstra from the chair (scipy's csgraph, in C) gives the
 length of the path to every action end at once; the path of the chosen
 action is read from its predecessors.
 """
+import itertools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -60,13 +62,17 @@ class PlanningGrid:
             self._polygon_cells[key] = self._cells_in_polygon(poly, inset_m)
         return self._polygon_cells[key]
 
-    def seen_free(self, clearance_cells: int) -> np.ndarray:
-        """(H, W) bool: cells at least clearance_cells from unknown and blocked
-        cells; cached, as the grid stays the same over many decisions."""
-        if clearance_cells not in self._seen_free:
-            self._seen_free[clearance_cells] = ~ndimage.binary_dilation(self.unknown | self.blocked,
-                                                                        iterations=clearance_cells)
-        return self._seen_free[clearance_cells]
+    def seen_free_lattice(self, step: int, clearance_cells: int) -> np.ndarray:
+        """Flat indexes of the cells of every step-th row and column that lie
+        at least clearance_cells from unknown and blocked cells; cached, as
+        the grid stays the same over many decisions."""
+        key = (step, clearance_cells)
+        if key not in self._seen_free:
+            free = ~ndimage.binary_dilation(self.unknown | self.blocked, iterations=clearance_cells)
+            lattice = np.zeros(self.shape, bool)
+            lattice[::step, ::step] = True
+            self._seen_free[key] = np.flatnonzero((free & lattice).ravel())
+        return self._seen_free[key]
 
     def _cells_in_polygon(self, poly: np.ndarray, inset_m: float) -> np.ndarray:
         lo, hi = poly.min(0), poly.max(0)
@@ -182,14 +188,14 @@ class DistanceField:
         cells, source first, end to end; sizes[i] cells for cells[i] (0 when
         unreachable). The paths share their start: the walk up the
         predecessor tree stops where it meets a path already walked."""
-        # A memoryview reads python ints one at a time without converting all
-        # H*W predecessors (tolist cost 4 ms a decision, numpy scalars 16).
-        pred = memoryview(self.pred)
+        # Memoryviews read python numbers one at a time without converting all
+        # H*W cells (tolist cost 4 ms a decision, numpy scalars 16).
+        pred, dist = memoryview(self.pred), memoryview(self.dist)
         walked, chains = {}, []          # cell -> (which chain, its position there)
         for cell in cells:
             cell = int(cell)
             up = []
-            if np.isfinite(self.dist[cell]):
+            if math.isfinite(dist[cell]):
                 while cell >= 0 and cell not in walked:
                     up.append(cell)
                     cell = pred[cell]
@@ -199,11 +205,11 @@ class DistanceField:
             else:
                 chain = []
             up.reverse()
-            walked.update((c, (len(chains), k)) for k, c in enumerate(up, len(chain)))
+            walked.update(zip(up, zip(itertools.repeat(len(chains)), itertools.count(len(chain)))))
             chain += up
             chains.append(chain)
         sizes = np.array([len(c) for c in chains], int)
-        return np.fromiter((c for chain in chains for c in chain), int, int(sizes.sum())), sizes
+        return np.fromiter(itertools.chain.from_iterable(chains), int, int(sizes.sum())), sizes
 
 
 def distances_from(grid: PlanningGrid, sources, limit_m: float = np.inf,
