@@ -88,21 +88,36 @@ def landmark_table(belief: Belief, ref: ObjectRef | None, chair_xy) -> LandmarkT
     return LandmarkTable(present, observed, area, stack_polygons(polys), index)
 
 
-def _relation(pts, chair_xy, table: LandmarkTable):
-    """Distances to the landmark (0 inside) at the start (S,) and end (S, A),
-    the depth of the end inside it (S, A; 0 outside), and the (S, P, A)
-    inside tests of the path points (the last point is the end)."""
+def _polygon_relation(pts, chair_xy, polys):
+    """Per polygon: the distance to it (0 inside) of the chair and of each
+    action's end (U, A + 1), their depth inside it (U, A + 1; 0 outside), and
+    the (U, P, A) inside tests of the path points (the last point is the end)."""
     A, P = pts.shape[:2]
     chair = np.asarray(chair_xy, float)[None]
-    q = np.vstack([chair, pts[:, -1]])
-    to_edge = distance_to_boundaries(q, table.polys)                  # (U, A + 1)
+    to_edge = distance_to_boundaries(np.vstack([chair, pts[:, -1]]), polys)
     # Point-major, so that reductions over a path's points run along rows.
-    tested = points_in_polygons(np.vstack([chair, pts.transpose(1, 0, 2).reshape(-1, 2)]), table.polys)
+    tested = points_in_polygons(np.vstack([chair, pts.transpose(1, 0, 2).reshape(-1, 2)]), polys)
     inside = tested[:, 1:].reshape(-1, P, A)
     q_in = np.concatenate([tested[:, :1], inside[:, -1]], axis=1)
-    d = np.where(q_in, 0.0, to_edge)[table.index]
-    depth = np.where(q_in, to_edge, 0.0)[table.index]
-    return d[:, 0], d[:, 1:], depth, inside[table.index]
+    return np.where(q_in, 0.0, to_edge), np.where(q_in, to_edge, 0.0), inside
+
+
+def _relations(pts, chair_xy, tables) -> list:
+    """For each table: the distances to its landmark (0 inside) at the start
+    (S,) and end (S, A), the depth inside it (S, A + 1; 0 outside; the
+    chair's first), and the (S, P, A) inside tests of the path points.
+    Tables whose polygons have as many vertices share one pass; padding a
+    polygon with repeated vertices could move a distance by an ulp."""
+    out = [None] * len(tables)
+    for V in {t.polys.shape[1] for t in tables}:
+        group = [i for i, t in enumerate(tables) if t.polys.shape[1] == V]
+        d, depth, inside = _polygon_relation(pts, chair_xy, np.concatenate([tables[i].polys for i in group]))
+        offset = 0
+        for i in group:
+            index = tables[i].index + offset
+            offset += len(tables[i].polys)
+            out[i] = d[index, 0], d[index, 1:], depth[index], inside[index]
+    return out
 
 
 def action_features(actions, belief: Belief, step: Step, behaviour: Behaviour, chair_xy) -> np.ndarray:
@@ -119,8 +134,11 @@ def action_features(actions, belief: Belief, step: Step, behaviour: Behaviour, c
     phi[:, :, [col["is_" + k] for k in KINDS]] = (kinds[:, None] == np.array(KINDS)).astype(float)[:, None, :]
 
     goal = landmark_table(belief, step.target, chair_xy)
+    constraints = behaviour.constraints_on(step)
+    tables = [goal] + [landmark_table(belief, c.landmark, chair_xy) for c in constraints[:1]]
+    relations = _relations(pts, chair_xy, tables)
     present = goal.present.astype(float)[None, :]                      # (1, S)
-    d0, d1, depth, inside = _relation(pts, chair_xy, goal)             # (S,), (S, A), (S, A + 1), (S, P, A)
+    d0, d1, depth, inside = relations[0]                               # (S,), (S, A), (S, A + 1), (S, P, A)
     d0 = np.where(goal.present, d0, 0.0) / DIST_SCALE_M
     d1 = np.where(goal.present[:, None], d1, 0.0).T / DIST_SCALE_M     # (A, S)
     depth = np.where(goal.present[:, None], depth, 0.0).T              # (A + 1, S), m; row 0: the chair
@@ -139,10 +157,9 @@ def action_features(actions, belief: Belief, step: Step, behaviour: Behaviour, c
     phi[:, :, col["stop_dist"]] = is_stop[:, None] * d0[None, :]
     phi[:, :, col["stop_absent"]] = is_stop[:, None] * (1.0 - present)
 
-    constraints = behaviour.constraints_on(step)
     if constraints:
-        lm = landmark_table(belief, constraints[0].landmark, chair_xy)
-        c0, c1, _, c_in = _relation(pts, chair_xy, lm)
+        lm = tables[1]
+        c0, c1, _, c_in = relations[1]
         ok = lm.present[:, None]
         phi[:, :, col["c_present"]] = lm.present.astype(float)[None, :]
         phi[:, :, col["c_inside_frac"]] = np.where(ok, c_in.mean(1), 0.0).T
