@@ -9,9 +9,12 @@ state early in "go to the kitchen down the hallway").
 
 Prints the median and 99th percentile of the policy's part (features over
 every action and particle, moments, costs, argmin) and of the whole decision
-(adding the Dijkstra over the planning grid and building A_t).
+(adding the Dijkstra over the planning grid and building A_t), in wall time
+and in the CPU time of the deciding thread (steadier on a shared machine:
+other jobs stretch the wall time), and the load average before and after.
 """
 import argparse
+import os
 import time
 
 import numpy as np
@@ -45,23 +48,27 @@ def main(argv=None):
     chair = np.array([8.0, 1.2])
     beh = behaviour_from_strings(["navigate(r100)"], ["r100(down(r2))"])
     policy = BeliefPolicy(rng.normal(size=3 * D), K=3)
-    whole, part = [], []
+    wall = {"whole": [], "part": []}
+    cpu = {"whole": [], "part": []}
+    load = os.getloadavg()[0]
     for _ in range(args.repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         field = distances_from(grid, nearest_free_cell(grid, chair))
         actions = action_set(belief, field, chair, frontiers)
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.thread_time()
         policy.decide(actions, belief, beh.steps[0], beh, chair)
-        t2 = time.perf_counter()
-        whole.append((t2 - t0) * 1e3)
-        part.append((t2 - t1) * 1e3)
+        t2, c2 = time.perf_counter(), time.thread_time()
+        wall["whole"].append((t2 - t0) * 1e3)
+        wall["part"].append((t2 - t1) * 1e3)
+        cpu["whole"].append((c2 - c0) * 1e3)
+        cpu["part"].append((c2 - c1) * 1e3)
     print(f"particles {args.particles}, actions {len(actions)}, K 3, features {3 * D}, "
-          f"grid {grid.shape[1]}x{grid.shape[0]} cells of {grid.resolution} m")
-    print(f"policy decision (features, moments, argmin): median {np.median(part):.2f} ms, "
-          f"p99 {np.percentile(part, 99):.2f} ms")
-    print(f"whole decision (+ Dijkstra and A_t):         median {np.median(whole):.2f} ms, "
-          f"p99 {np.percentile(whole, 99):.2f} ms")
-
+          f"grid {grid.shape[1]}x{grid.shape[0]} cells of {grid.resolution} m, "
+          f"load {load:.2f} before, {os.getloadavg()[0]:.2f} after")
+    for key, what in (("part", "policy decision (features, moments, argmin)"),
+                      ("whole", "whole decision (+ Dijkstra and A_t)        ")):
+        print(f"{what}: median {np.median(wall[key]):.2f} ms, p99 {np.percentile(wall[key], 99):.2f} ms wall; "
+              f"median {np.median(cpu[key]):.2f} ms, p99 {np.percentile(cpu[key], 99):.2f} ms CPU")
 
 if __name__ == "__main__":
     main()
