@@ -228,7 +228,9 @@ class Simulator(Process):
         self.chair.step(1.0 / KINEMATIC_HZ, target.v if target.enabled else 0.0,
                         target.omega if target.enabled else 0.0, stop_now=target.stop_now)
         self.counts["collisions"] += self.chair.collisions - before
-        self.publish(channels.POSE, encode_pose(self.clock.now_us(), *self.chair.odom, self.chair.v, self.chair.omega))
+        # Python floats: encode_pose's arithmetic on numpy scalars cost a third more
+        self.publish(channels.POSE, encode_pose(self.clock.now_us(), *self.chair.odom.tolist(), self.chair.v,
+                                                self.chair.omega))
 
     # -- physics ---------------------------------------------------------------
     def physics_step(self) -> None:
@@ -245,13 +247,13 @@ class Simulator(Process):
 
     # -- outputs ---------------------------------------------------------------
     def publish_ground_truth(self) -> None:
-        pose = self.true_pose()
+        x, y, yaw = self.true_pose().tolist()      # floats, as for POSE
         if self.chair is not None:
             v, omega = self.chair.v, self.chair.omega
         else:
             lin, ang = self.physics.velocity()
-            v, omega = lin[0] * math.cos(pose[2]) + lin[1] * math.sin(pose[2]), ang[2]
-        self.publish(channels.SIM_GROUND_TRUTH, encode_pose(self.clock.now_us(), *pose, v, omega))
+            v, omega = lin[0] * math.cos(yaw) + lin[1] * math.sin(yaw), ang[2]
+        self.publish(channels.SIM_GROUND_TRUTH, encode_pose(self.clock.now_us(), x, y, yaw, v, omega))
 
     def publish_scan(self, lidar) -> None:
         ranges = scan(lidar, self.lidar_casters[lidar.channel], self.true_pose(), self.rng_lidar)

@@ -174,9 +174,10 @@ def sightings(tag_array: TagArray, rig: CameraRig, chair_pose, occluder,
                         math.cos(math.radians(params.max_view_angle_deg)), params.margin_px, params.edge50_px,
                         params.edge_scale_px, params.base_miss, params.min_edge_px,
                         occluder.pointer, len(occluder), SIGHT_MARGIN_M, views.ctypes.data)
-    return [Sighting(tag_array.tags[i % n], rig.cameras[i // n], float(views[i, 1]), float(views[i, 2]),
-                     views[i, 11:14], views[i, 14:23].reshape(3, 3), views[i, 3:11].reshape(4, 2))
-            for i in np.flatnonzero(views[:, 0])]
+    # rows by Python ints: indexing with flatnonzero's numpy integers took numpy's slow path
+    return [Sighting(tag_array.tags[i % n], rig.cameras[i // n], *row[1:3].tolist(),
+                     row[11:14], row[14:23].reshape(3, 3), row[3:11].reshape(4, 2))
+            for i in np.flatnonzero(views[:, 0]).tolist() for row in (views[i],)]
 
 
 def _small_rotation(w) -> np.ndarray:
