@@ -10,7 +10,7 @@ import numpy as np
 def stack_polygons(polys) -> np.ndarray:
     """(S, V, 2) from a list of (V_i, 2) polygons (each with >= 1 vertex)."""
     sizes = np.array([len(p) for p in polys])
-    flat = np.concatenate([np.asarray(p, float).reshape(-1, 2) for p in polys])
+    flat = np.concatenate(polys, dtype=float)
     start = np.cumsum(sizes) - sizes
     return flat[start[:, None] + np.minimum(np.arange(sizes.max()), sizes[:, None] - 1)]
 
@@ -34,18 +34,18 @@ def points_in_polygons(points: np.ndarray, polys: np.ndarray) -> np.ndarray:
     # none, one left of it crosses every straddling edge, an even number: all
     # outside, as the full test says. The margin covers the rounding of the
     # crossing's x, which can overshoot the box by a few ulps.
-    lo = np.stack([edges[0].min(0), edges[1].min(0)], axis=1)
-    hi = np.stack([edges[0].max(0), edges[1].max(0)], axis=1)
-    margin = 1e-9 * (1.0 + np.abs(lo) + np.abs(hi))
-    lo, hi = lo - margin, hi + margin
+    margin = 1e-9 * (1.0 + np.abs(polys).max(initial=0.0))
+    x0, y0 = edges[0].min(0) - margin, edges[1].min(0) - margin
+    x1, y1 = edges[0].max(0) + margin, edges[1].max(0) + margin
     x, y = points[:, 0], points[:, 1]
     # The pairs within a box's x range, from the points sorted by x; then its y range.
     order = np.argsort(x)
-    first = np.searchsorted(x[order], lo[:, 0], "left")
-    count = np.searchsorted(x[order], hi[:, 0], "right") - first
+    xs = x[order]
+    first = np.searchsorted(xs, x0, "left")
+    count = np.searchsorted(xs, x1, "right") - first
     s = np.repeat(np.arange(len(polys)), count)
     n = order[np.arange(count.sum()) + np.repeat(first - (np.cumsum(count) - count), count)]
-    keep = (y[n] >= lo[s, 1]) & (y[n] <= hi[s, 1])
+    keep = (y[n] >= y0[s]) & (y[n] <= y1[s])
     s, n = s[keep], n[keep]
     ax, ay, bx, by = (e[:, s] for e in edges)      # (V, K)
     px, py = x[n], y[n]
