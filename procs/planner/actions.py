@@ -100,7 +100,8 @@ def _actions_to(field: DistanceField, chosen) -> list:
     every path reconstructed and measured at once."""
     flat, sizes = field.path_cells([cell for _, _, cell, _ in chosen])
     g = field.grid
-    paths = np.split(g.xy_of(flat), np.cumsum(sizes)[:-1])
+    xy, ends = g.xy_of(flat), np.cumsum(sizes).tolist()
+    paths = [xy[a:b] for a, b in zip([0] + ends[:-1], ends)]
     unknown = np.add.reduceat(g.unknown.ravel()[flat], np.cumsum(sizes) - sizes, dtype=int) / sizes
     lengths, turns = path_shapes(paths)
     return [Action(kind, label, path[-1].copy(), path, length, turn, frac, rid)

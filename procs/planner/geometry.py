@@ -116,8 +116,10 @@ def _end_to_end(paths) -> tuple:
 def _lengths_of(starts, sizes, seg) -> np.ndarray:
     # Each path's own (pairwise) sum of its own segments: a sum over all
     # paths at once would round differently, and heading_change's
-    # resampling count steps with the length.
-    return np.array([seg[i:i + m - 1].sum() if m > 1 else 0.0 for i, m in zip(starts.tolist(), sizes.tolist())])
+    # resampling count steps with the length. The ufunc's own reduce, as
+    # ndarray.sum's wrappers cost more than the sum of a short slice.
+    return np.array([np.add.reduce(seg[i:i + m - 1]) if m > 1 else 0.0
+                     for i, m in zip(starts.tolist(), sizes.tolist())])
 
 
 def _resample(pts, starts, sizes, seg, counts) -> np.ndarray:
@@ -128,7 +130,7 @@ def _resample(pts, starts, sizes, seg, counts) -> np.ndarray:
     ends = np.zeros(len(counts))
     for k, (i, m) in enumerate(zip(starts.tolist(), sizes.tolist())):
         if m > 1:
-            np.cumsum(seg[i:i + m - 1], out=s[i + 1:i + m])
+            np.add.accumulate(seg[i:i + m - 1], out=s[i + 1:i + m])
             ends[k] = s[i + m - 1]
     # np.linspace(0, end, n) for every path: k * (end / (n - 1)), the last the end itself.
     k = np.arange(len(out)) - np.repeat(first, counts)
@@ -170,7 +172,7 @@ def path_shapes(paths, spacing_m: float = 0.5) -> tuple:
     yaw = np.arctan2(d[:, 1], d[:, 0])
     turn = np.abs(np.angle(np.exp(1j * np.diff(yaw))))
     first = np.cumsum(counts) - counts
-    turns[bent] = [turn[j:j + n - 2].sum() for j, n in zip(first.tolist(), counts.tolist())]
+    turns[bent] = [np.add.reduce(turn[j:j + n - 2]) for j, n in zip(first.tolist(), counts.tolist())]
     return lengths, turns
 
 
