@@ -157,6 +157,8 @@ def test_known_map_drives_the_shortest_path_into_the_kitchen_without_touching_wa
     assert world.region_by_id("kitchen_1").contains(*poses[-1][:2])
     shortest = shortest_path_length(world, world.start[:2], "kitchen_1")
     assert f.distance_m < 1.15 * shortest           # it ends 1.4 m inside, the shortest path at the door
+    # each action is executed (step_m of it) before the next decision, not cut short by a timer
+    assert f.decisions <= f.distance_m / f.params.step_m + 3, (f.decisions, f.distance_m)
     walls = world.wall_segments()
     clear = min(_segment_distance(_footprint(p, spec), walls).min() for p in poses[::2])
     assert clear > 0.5 * world.wall_thickness

@@ -43,7 +43,10 @@ class FollowerParams:
     pad_m: float = 4.0               # unknown space added around the grid
     unknown_cost: float = 0.3        # extra cost per metre through unknown space
     step_m: float = 3.0              # drive at most this far along an action before deciding again
-    replan_s: float = 2.0            # decide again at least this often while driving
+    replan_s: float = 8.0            # decide again at least this often while driving: the action is
+                                     # executed (paper: "after executing the action ... we repeat"); a
+                                     # decision every 2 s swung the chair between frontiers of nearly
+                                     # equal cost, turning in place, for minutes (po-01 seeds 0 and 3)
     max_time_s: float = 600.0        # give up after this long on one command
     blocked_s: float = 1.5           # after being blocked this long, back up and decide again
     backup_s: float = 1.5            # ... backing up for at most this long
