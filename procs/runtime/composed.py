@@ -84,19 +84,26 @@ class Composition:
         """Advance the clock to utime, running timers and delivering messages.
         stop(): optional predicate checked after each event; True ends early."""
         self.drain()
+        processes, clock = self.processes, self.clock
         while True:
-            deadline = min([p.next_deadline_us() for p in self.processes], default=utime + 1)
+            dues = [p.next_deadline_us() for p in processes]
+            deadline = min(dues, default=utime + 1)
             if deadline > utime:
                 break
-            self.clock.set_us(deadline)
-            for p in self.processes:
+            clock.set_us(deadline)
+            delivered = False
+            for p, due in zip(processes, dues):
+                # a process's timers change only when it runs them or when a handler adds
+                # one, so its deadline is asked again only after a message was delivered
+                if delivered:
+                    due = p.next_deadline_us()
                 # a process with nothing due has nothing to run nor to deliver
-                if p.next_deadline_us() <= self.clock.now_us():
+                if due <= clock.now_us():
                     p.run_due()
-                    self.drain()
+                    delivered = self.drain() > 0 or delivered
             if stop is not None and stop():
                 return
-        self.clock.set_us(utime)
+        clock.set_us(utime)
 
     def run_for(self, seconds: float, stop=None) -> None:
         self.run_until(self.clock.now_us() + int(round(seconds * 1e6)), stop=stop)
