@@ -65,10 +65,9 @@ def snap_cells(field: DistanceField, xys, snap_m: float) -> list:
           & np.isfinite(field.dist[flat]))
     # Outside the grid or unreachable: never nearest. The first of equals wins,
     # in the window's row order, as it would in a window clipped to the grid.
-    d2 = np.where(ok, (dx * dx)[:, None, :] + (dy * dy)[:, :, None], np.inf).reshape(len(xys), -1)
-    best = np.argmin(d2, axis=1)
-    return [int(f[b]) if o.any() else None for f, o, b in zip(flat.reshape(len(xys), -1), ok.reshape(len(xys), -1),
-                                                               best.tolist())]
+    d2 = np.where(ok, (dx * dx)[:, None, :] + (dy * dy)[:, :, None], np.inf)
+    flat, ok, d2 = (a.reshape(len(xys), -1) for a in (flat, ok, d2))
+    return [int(f[b]) if o.any() else None for f, o, b in zip(flat, ok, np.argmin(d2, axis=1).tolist())]
 
 
 def region_entry_cell(field: DistanceField, extent: np.ndarray, params: ActionParams) -> int | None:

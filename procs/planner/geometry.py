@@ -102,11 +102,11 @@ def heading_change(path: np.ndarray, spacing_m: float = 0.5) -> float:
 
 
 def _end_to_end(paths) -> tuple:
-    """(points (N, 2): the paths end to end, the index of each path's first
+    """Paths (P_i, 2) end to end: (points (N, 2), the index of each path's first
     point, its number of points, the length of the segment from each point
     to the next (N - 1,): those joining one path to the next are never read)."""
     sizes = np.array([len(p) for p in paths], int)
-    pts = np.concatenate([np.asarray(p, float).reshape(-1, 2) for p in paths])
+    pts = np.concatenate(paths, dtype=float)
     d = np.diff(pts, axis=0)
     # The arithmetic of np.linalg.norm(axis=1), so each path's lengths come out
     # to the bit as path_length and resample_path compute them.

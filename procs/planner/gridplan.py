@@ -6,8 +6,8 @@ beyond what the LIDARs have seen), and its obstacles are grown by the
 footprint's inscribed radius plus a margin. Unknown cells are traversable at
 a higher cost (optimistic planning, so that frontiers and hypothesized rooms
 can be reached). One Dijkstra from the chair (scipy's csgraph, in C) gives the
-length of the path to every action end at once; the path of the chosen
-action is read from its predecessors.
+length of the path to every action end at once; the actions' paths are read
+from its predecessors.
 """
 import itertools
 import math
@@ -32,7 +32,7 @@ class PlanningGrid:
     unknown: np.ndarray        # (H, W) bool
     graph: csr_matrix          # 8-connected, edge length in m (x unknown cost)
     _polygon_cells: dict = field(default_factory=dict, repr=False)
-    _seen_free: dict = field(default_factory=dict, repr=False)
+    _seen_free_lattice: dict = field(default_factory=dict, repr=False)
 
     @property
     def shape(self):
@@ -67,12 +67,12 @@ class PlanningGrid:
         at least clearance_cells from unknown and blocked cells; cached, as
         the grid stays the same over many decisions."""
         key = (step, clearance_cells)
-        if key not in self._seen_free:
+        if key not in self._seen_free_lattice:
             free = ~ndimage.binary_dilation(self.unknown | self.blocked, iterations=clearance_cells)
             lattice = np.zeros(self.shape, bool)
             lattice[::step, ::step] = True
-            self._seen_free[key] = np.flatnonzero((free & lattice).ravel())
-        return self._seen_free[key]
+            self._seen_free_lattice[key] = np.flatnonzero((free & lattice).ravel())
+        return self._seen_free_lattice[key]
 
     def _cells_in_polygon(self, poly: np.ndarray, inset_m: float) -> np.ndarray:
         lo, hi = poly.min(0), poly.max(0)
