@@ -59,8 +59,10 @@ class KinematicChair:
         self.min_clearance = 0.5 * world.wall_thickness
         self.outline = footprint_points(spec)
         self.radius = float(np.linalg.norm(self.outline, axis=1).max())   # of the outline about the origin
-        self.pose = np.array(start_pose, float)       # true x, y, yaw in the world
-        self.odom = np.zeros(3)                        # x, y, yaw in local
+        # tuples of Python floats, not arrays: the step's arithmetic is scalar, and a new array
+        # per step and per reading cost more than the step's own sums
+        self.pose = tuple(float(v) for v in start_pose)   # true x, y, yaw in the world
+        self.odom = (0.0, 0.0, 0.0)                         # x, y, yaw in local
         self.v = self.omega = 0.0
         self.rng = rng
         self.noise = noise
@@ -118,9 +120,7 @@ class KinematicChair:
         ds = self.v * dt
         if ds == 0.0 and half == 0.0:
             return
-        # Python floats, not numpy scalars, through the step (the same IEEE
-        # operations, at a third of the cost); the poses stay arrays
-        x, y, yaw = self.pose.tolist()
+        x, y, yaw = self.pose
         new = integrate_odometry(x, y, yaw, ds - half, ds + half, self.track)
         if not self.allowed(new):
             # the chair does not move into the wall; like a chair scraping along
@@ -135,12 +135,12 @@ class KinematicChair:
             else:
                 self.v = self.omega = 0.0
                 return
-        self.pose = np.array(new)
+        self.pose = new
         self.distance += abs(ds)
         n = self.noise
         e_s, e_y = self.rng.standard_normal(2).tolist()   # one call: the same draws as two, in order
         ds_o = ds * (1.0 + n.dist_noise * e_s)
         dyaw_o = self.omega * dt * (1.0 + n.turn_noise * e_y) + self.yaw_bias * abs(ds)
-        x, y, yaw = self.odom.tolist()
-        self.odom = np.array([x + ds_o * math.cos(yaw + 0.5 * dyaw_o), y + ds_o * math.sin(yaw + 0.5 * dyaw_o),
-                              wrap_angle(yaw + dyaw_o)])
+        x, y, yaw = self.odom
+        self.odom = (x + ds_o * math.cos(yaw + 0.5 * dyaw_o), y + ds_o * math.sin(yaw + 0.5 * dyaw_o),
+                     wrap_angle(yaw + dyaw_o))

@@ -207,12 +207,12 @@ class Simulator(Process):
 
     # -- state -----------------------------------------------------------------
     def true_pose(self) -> np.ndarray:
-        return self.chair.pose.copy() if self.chair is not None else self.physics.pose()
+        return np.array(self.chair.pose) if self.chair is not None else self.physics.pose()
 
     def odometry_pose(self):
         """The odometry pose (local frame) a consumer of POSE would use now, or None."""
         if self.chair is not None:
-            return self.chair.odom.copy()
+            return np.array(self.chair.odom)
         return self.odom_from_pose
 
     # -- kinematic -------------------------------------------------------------
@@ -228,9 +228,7 @@ class Simulator(Process):
         self.chair.step(1.0 / KINEMATIC_HZ, target.v if target.enabled else 0.0,
                         target.omega if target.enabled else 0.0, stop_now=target.stop_now)
         self.counts["collisions"] += self.chair.collisions - before
-        # Python floats: encode_pose's arithmetic on numpy scalars cost a third more
-        self.publish(channels.POSE, encode_pose(self.clock.now_us(), *self.chair.odom.tolist(), self.chair.v,
-                                                self.chair.omega))
+        self.publish(channels.POSE, encode_pose(self.clock.now_us(), *self.chair.odom, self.chair.v, self.chair.omega))
 
     # -- physics ---------------------------------------------------------------
     def physics_step(self) -> None:
@@ -247,10 +245,11 @@ class Simulator(Process):
 
     # -- outputs ---------------------------------------------------------------
     def publish_ground_truth(self) -> None:
-        x, y, yaw = self.true_pose().tolist()      # floats, as for POSE
+        # Python floats: encode_pose's arithmetic on numpy scalars cost a third more
         if self.chair is not None:
-            v, omega = self.chair.v, self.chair.omega
+            (x, y, yaw), v, omega = self.chair.pose, self.chair.v, self.chair.omega
         else:
+            x, y, yaw = self.physics.pose().tolist()
             lin, ang = self.physics.velocity()
             v, omega = lin[0] * math.cos(yaw) + lin[1] * math.sin(yaw), ang[2]
         self.publish(channels.SIM_GROUND_TRUTH, encode_pose(self.clock.now_us(), x, y, yaw, v, omega))
