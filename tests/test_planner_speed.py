@@ -5,7 +5,7 @@ import pytest
 
 from procs.planner.geometry import (distance_to_boundaries, heading_change, path_length, path_shapes,
                                     points_in_polygons, resample_path, resample_paths, stack_polygons)
-from procs.planner.actions import snap_cells
+from procs.planner.actions import snap_cells, thin_nodes
 from procs.planner.gridplan import distances_from, nearest_free_cell, planning_grid
 
 
@@ -132,3 +132,19 @@ def test_stacked_polygons_repeat_their_last_vertex():
     polys = [np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), np.array([[5.0, 5.0]]), [[2, 2], [3, 2], [3, 3], [2, 3]]]
     assert stack_polygons(polys).tolist() == [[[0, 0], [1, 0], [0, 1], [0, 1]], [[5, 5]] * 4,
                                               [[2, 2], [3, 2], [3, 3], [2, 3]]]
+
+
+def test_thinning_nodes_equals_the_pairwise_greedy_pass():
+    rng = np.random.default_rng(4)
+    ids = rng.permutation(60)
+    ids[:5] = 7                                            # equal ids keep their order
+    xy = np.vstack([rng.uniform(0, 12, (50, 2)), np.round(rng.uniform(0, 6, (10, 2)))])   # some exactly 2 m apart
+    kept = []
+    for nid, p in sorted(zip(ids, xy), key=lambda t: -t[0]):
+        if all(np.hypot(*(p - k[1])) >= 2.0 for k in kept):
+            kept.append((int(nid), p))
+            if len(kept) >= 24:
+                break
+    got = thin_nodes(ids, xy, 2.0, 24)
+    assert [(n, p.tolist()) for n, p in got] == [(n, p.tolist()) for n, p in kept]
+    assert thin_nodes(np.zeros(0, int), np.zeros((0, 2)), 2.0, 24) == []

@@ -115,13 +115,16 @@ def stop_action(chair_xy) -> Action:
 
 def thin_nodes(node_ids, node_xy, spacing_m: float, max_nodes: int) -> list:
     """Newest first, nodes at least spacing_m from every node kept."""
-    kept = []
-    for nid, xy in sorted(zip(node_ids, node_xy), key=lambda t: -t[0]):
-        if all(np.hypot(*(xy - k[1])) >= spacing_m for k in kept):
-            kept.append((int(nid), np.asarray(xy, float)))
+    ids = np.asarray(node_ids).tolist()
+    xy = np.asarray(node_xy, float).reshape(-1, 2)
+    kept, far = [], []         # far[k][i]: node i is spacing_m from the k-th kept node
+    for i in sorted(range(len(ids)), key=lambda i: -ids[i]):
+        if all(f[i] for f in far):
+            kept.append(i)
             if len(kept) >= max_nodes:
                 break
-    return kept
+            far.append((np.hypot(xy[:, 0] - xy[i, 0], xy[:, 1] - xy[i, 1]) >= spacing_m).tolist())
+    return [(int(ids[i]), xy[i]) for i in kept]
 
 
 def places(field: DistanceField, chair_xy, visited_xy, covered, params: ActionParams) -> list:
