@@ -218,3 +218,26 @@ def test_without_region_observations_motion_still_makes_nodes():
         comp.run_for(0.6)
         regions = got[-1].particles[0].regions
         assert [r.region_type for r in regions] == ["office"] and regions[0].nnodes == 1
+
+
+def test_no_grid_is_published_before_a_scan_lands():
+    """A pose alone makes the grid but observes nothing: the first
+    OCCUPANCY_GRID waits for a scan, and holds cells."""
+    world = paper_office()
+    caster = SegmentCaster(solid_outlines(world, 0.3))
+    pose = observe_drive(world, PAPER_OFFICE_ROUTE)[0].pose
+    grids = []
+    t0 = 1_000_000
+    with Composition(start_us=t0) as comp:
+        comp.add(Mapper, n_particles=10, seed=0)
+        probe = comp.bus("probe")
+        probe.subscribe(channels.OCCUPANCY_GRID, lambda ch, m: grids.append(m))
+        for k in range(30):                                  # 3 s of poses
+            probe.publish(channels.POSE, pose_message(t0 + k * 100_000, *pose))
+            comp.run_until(t0 + (k + 1) * 100_000)
+        assert grids == []
+        utime = t0 + 3_000_000
+        for chan, m in lidar_msgs(utime, caster, pose):
+            probe.publish(chan, m)
+        comp.run_until(utime + 1_500_000)
+    assert grids and all(g.width > 0 and g.height > 0 and len(g.cells) == g.size for g in grids)

@@ -143,7 +143,9 @@ class Mapper(Process):
         self.publish(channels.SEMANTIC_MAP, semantic_map_message(self.filter, self.clock.now_us()))
 
     def publish_grid(self) -> None:
-        if self.grid is not None:
+        # Nothing before the first scan lands: a 0 x 0 grid is no map, and
+        # the planner rejects it as malformed.
+        if self.grid is not None and self.grid.known.any():
             self.publish(channels.OCCUPANCY_GRID, grid_message(self.grid, self.clock.now_us()))
 
     def publish_status(self) -> None:
