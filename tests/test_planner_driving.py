@@ -6,7 +6,7 @@ import pytest
 from procs.chairspec import load_chair_spec
 from procs.planner.behaviour import behaviour_from_strings
 from procs.planner.controller import ControlParams, ObstacleMemory, lidar_points, obstacle_clearance, sweep_clear, track
-from procs.planner.follower import ARRIVED, FOLLOWING, Follower, FollowerParams
+from procs.planner.follower import ARRIVED, FAILED, FOLLOWING, Follower, FollowerParams
 from procs.planner.geometry import path_length
 from procs.planner.gridplan import distances_from, nearest_free_cell, planning_grid
 from procs.planner.truemap import Frame, true_belief, true_grid_msg
@@ -217,3 +217,31 @@ def test_a_behaviour_that_starts_with_a_turn_turns_and_goes_on_and_a_blocked_tur
         moved |= f.control(t)[1] != 0.0
         t += 0.05
     assert f.state == ARRIVED and not moved and t <= FollowerParams().blocked_s + 0.2
+
+
+def test_exploring_never_takes_stop_for_want_of_a_frontier():
+    """no_language with no sample holding the target: frontiers first, then
+    nodes, then places; with nothing that moves the chair it fails, naming
+    the target, rather than "arriving"."""
+    from procs.planner.actions import Action
+    from procs.planner.belief import Belief, Sample
+    from procs.planner.follower import _explore
+
+    def act(kind, length):
+        return Action(kind, kind, np.zeros(2), np.zeros((1, 2)), length, 0.0, 0.0)
+    stop = act("stop", 0.0)
+    assert _explore([stop, act("node", 1.0), act("frontier", 4.0), act("frontier", 3.0)])[0] == 3
+    assert _explore([stop, act("place", 1.0), act("node", 2.0)])[0] == 2
+    assert _explore([stop, act("region", 5.0), act("place", 2.0)])[0] == 2
+    assert _explore([stop]) is None
+
+    # A closed 1.6 m box, all of it seen: no frontier, node, place or region.
+    cells = np.full((26, 26), 100, np.int8)
+    cells[5:21, 5:21] = 0
+    f = Follower("no_language", policy=object())
+    f.set_grid(cells, 0.1, (-1.3, -1.3))
+    f.set_belief(Belief([Sample(1.0, {})]))
+    f.set_pose(0.0, 0.0, 0.0)
+    f.command("c1", behaviour_from_strings(["navigate(type:auditorium)"]), 0.0)
+    assert f.decide(1.0) is None
+    assert f.state == FAILED and "type:auditorium" in f.message

@@ -163,8 +163,9 @@ class Follower:
         elif nxt.action == "turn":
             self.turn_goal = self.pose[2] + _TURNS[nxt.direction]
 
-    def _choose(self, actions, step, chair_xy) -> tuple:
-        """(index, costs, F) under this follower's method."""
+    def _choose(self, actions, step, chair_xy) -> tuple | None:
+        """(index, costs, F) under this follower's method; None when exploring
+        finds nowhere left to go."""
         if self.method == "known_map":
             target = ground(self.belief.samples[0], step.target, chair_xy)
             if target is None:
@@ -177,10 +178,7 @@ class Follower:
             return int(np.argmin(costs)), costs, None
         if self.method == "no_language" and not any(
                 ground(s, step.target, chair_xy) is not None for s in self.belief.samples):
-            costs = np.array([a.length if a.kind == "frontier" else np.inf for a in actions])
-            if not np.isfinite(costs).any():
-                costs = np.array([a.length if a.kind == "node" else np.inf for a in actions])
-            return int(np.argmin(costs)), costs, None
+            return _explore(actions)
         d = self.policy.decide(actions, self.belief, step, self.behaviour, chair_xy)
         return d.index, d.costs, d.F
 
@@ -218,7 +216,11 @@ class Follower:
         field = distances_from(self.grid, src)
         actions = self._reachable(action_set(self.belief, field, chair_xy, self.frontiers, self.params.actions),
                                   now_s)
-        index, costs, F = self._choose(actions, step, chair_xy)
+        choice = self._choose(actions, step, chair_xy)
+        if choice is None:
+            self._finish(FAILED, f"nothing left to explore, and no {step.target} seen")
+            return None
+        index, costs, F = choice
         record = DecisionRecord(actions, costs, index, F, (time.perf_counter() - t0) * 1e3, self.step)
         if self.on_decision is not None:
             override = self.on_decision(self, record)
@@ -299,6 +301,18 @@ class Follower:
         self.turn_goal = self.blocked_since_s = None
         self._advance(now_s)
         return 0.0, 0.0
+
+
+def _explore(actions) -> tuple | None:
+    """The nearest frontier; without one the nearest visited node, then the
+    nearest place or region: exploring never stops the chair (all costs
+    infinite, argmin took stop, and no_language "arrived" 9 m from the start
+    when no frontier lay 1 m beyond the chair). None if no action moves it."""
+    for kinds in (("frontier",), ("node",), ("place", "region")):
+        costs = np.array([a.length if a.kind in kinds else np.inf for a in actions])
+        if np.isfinite(costs).any():
+            return int(np.argmin(costs)), costs, None
+    return None
 
 
 def _depth(xy, poly) -> float:
