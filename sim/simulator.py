@@ -245,7 +245,7 @@ class Simulator(Process):
 
     # -- outputs ---------------------------------------------------------------
     def publish_ground_truth(self) -> None:
-        # Python floats: encode_pose's arithmetic on numpy scalars cost a third more
+        # Python floats: encode_pose's arithmetic on numpy scalars cost 30 % more
         if self.chair is not None:
             (x, y, yaw), v, omega = self.chair.pose, self.chair.v, self.chair.omega
         else:

@@ -1,6 +1,8 @@
 """The simulated chair moves as physics says: a straight drive down the
-hallway, a collision with a wall, the motor controller's watchdog, and the
-same seed giving the same run. Composed (SimClock, virtual CAN, memq)."""
+hallway, a collision with a wall, the motor controller's watchdog, the
+same seed giving the same run, and physics at its rate and solver
+tolerance driving as at finer ones. Composed (SimClock, the composition's
+CAN bus and message queue)."""
 import math
 
 import can
