@@ -6,17 +6,20 @@ kinematic chair relies on), and the kinematic chair's bounded collision
 checks against evaluating the footprint at every step; a published scan
 (noise and clamps in C, ranges packed by numpy) against numpy's
 whole-array definition and lcm-gen's encoding, bit for bit; the
-composition's CAN bus against python-can's virtual bus; poses packed in
-one struct against pose_t's encoding."""
+composition's CAN bus against python-can's virtual bus, its message
+queue against memq://; poses packed in one struct against pose_t's
+encoding."""
 import math
 from dataclasses import replace
 
 import can
+import lcm
 import numpy as np
 import pytest
 
 from procs.chairspec import load_chair_spec
 from procs.geometry import points_in_polygon
+from procs.runtime.composed import LocalLCM
 from sim.compose import CompositionCanBus
 from sim.floorgrid import build_grid
 from sim.kinematic import LIPSCHITZ, KinematicChair
@@ -287,6 +290,44 @@ def test_composition_can_bus_delivers_as_python_cans_virtual_bus():
         for bus in ours + theirs:
             bus.shutdown()
     assert link == []
+
+
+def test_composition_queue_delivers_as_memq():
+    """Random subscriptions (names and regexes) made and dropped, messages
+    published on channels with and without subscribers, handlers publishing
+    and dropping subscriptions in turn, the queue drained at random times:
+    every handler gets the same messages in the same order from LocalLCM as
+    from memq://."""
+    logs = []
+    for lc in (lcm.LCM("memq://"), LocalLCM()):
+        rng = np.random.default_rng(5)
+        got, subs = [], []
+
+        def handler(k, lc=lc, got=got, subs=subs):
+            def handle(channel, data):
+                got.append((k, channel, data))
+                if data[0] % 4 == 0 and len(data) < 3:
+                    lc.publish("B", data + b"+")
+                if data[0] % 7 == 0 and subs:
+                    lc.unsubscribe(subs.pop(data[0] % len(subs)))
+            return handle
+        for step in range(600):
+            op = rng.random()
+            if op < 0.1:
+                pattern = ["A", "B", "C", "A|B", ".*", "B.*"][int(rng.integers(6))]
+                subs.append(lc.subscribe(pattern, handler(step)))
+            elif op < 0.15 and subs:
+                lc.unsubscribe(subs.pop(int(rng.integers(len(subs)))))
+            elif op < 0.8:
+                lc.publish("ABCD"[int(rng.integers(4))] + ("X" if rng.random() < 0.2 else ""),
+                           bytes([int(rng.integers(256))]))
+            else:
+                while lc.handle_timeout(0) > 0:
+                    pass
+        while lc.handle_timeout(0) > 0:
+            pass
+        logs.append(got)
+    assert logs[0] == logs[1] and len(logs[0]) > 300
 
 
 def test_packed_poses_are_pose_t_encoded():

@@ -9,38 +9,67 @@ from .bus import Bus
 from .clock import SimClock
 
 
+class _Subscription:
+    __slots__ = ("regex", "handler", "active", "scheduled")
+
+    def __init__(self, channel: str, handler):
+        # as LCM compiles a subscription: "^channel$", searched, so "A|B" matches "AX"
+        self.regex, self.handler = re.compile(f"^{channel}$"), handler
+        self.active = True          # not unsubscribed
+        self.scheduled = False      # among the handlers of the message being delivered
+
+
 class LocalLCM:
     """The part of lcm.LCM that buses use (subscribe, unsubscribe, publish,
-    handle_timeout), for processes in one thread, with memq://'s behaviour:
-    a message published on a channel nobody subscribes to is dropped, the
-    others are delivered in the order published, each to the subscriptions
-    whose channel regex matches it when it is delivered, in the order they
-    were made. memq:// passes every message through a pipe, a write, a
-    select and a read system call (10 us here), more than most handlers
-    take. Nothing arrives from outside the thread, so there is nothing to
-    wait for and no file descriptor to select on."""
+    handle_timeout), for processes in one thread, delivering as LCM does on
+    memq:// (test): a message published on a channel nobody subscribes to
+    is dropped, the others are delivered in the order published, each to
+    the subscriptions its channel matches when it is delivered, in LCM's
+    order; one dropped by an earlier handler of the same message is
+    skipped, one made by a handler waits for the next message. memq://
+    passes every message through a pipe, a write, a select and a read
+    system call (10 us here), more than most handlers take. Nothing arrives
+    from outside the thread, so there is nothing to wait for and no file
+    descriptor to select on."""
 
     def __init__(self):
-        self._subs = []                        # (pattern, handler) in subscription order
-        self._matching = {}                    # channel -> handlers, rebuilt when the subscriptions change
+        self._subs = []                        # in subscription order
+        self._matching = {}                    # channel -> its subscriptions, kept as LCM keeps them
         self._queue = collections.deque()      # (channel, data) in publish order
 
-    def subscribe(self, channel: str, handler):
+    def subscribe(self, channel: str, handler) -> _Subscription:
         """handler(channel, data) for every message on a channel matching the regex channel."""
-        sub = (re.compile(channel), handler)
+        sub = _Subscription(channel, handler)
         self._subs.append(sub)
-        self._matching.clear()
+        for name, subs in self._matching.items():
+            if sub.regex.search(name):
+                subs.append(sub)
         return sub
 
-    def unsubscribe(self, sub) -> None:
+    def unsubscribe(self, sub: _Subscription) -> None:
+        if not sub.active:
+            raise ValueError("not subscribed")
+        sub.active = False
+        if not sub.scheduled:               # else once the message being delivered is done
+            self._remove(sub)
+
+    def _remove(self, sub: _Subscription) -> None:
         self._subs.remove(sub)
-        self._matching.clear()
+        # LCM takes a subscription out of each channel's list by moving the list's last into
+        # its place, so the order of a channel's handlers can change when one goes
+        for subs in self._matching.values():
+            for i, other in enumerate(subs):
+                if other is sub:
+                    last = subs.pop()
+                    if i < len(subs):
+                        subs[i] = last
+                    break
 
     def _handlers(self, channel: str) -> list:
-        handlers = self._matching.get(channel)
-        if handlers is None:
-            handlers = self._matching[channel] = [h for pattern, h in self._subs if pattern.fullmatch(channel)]
-        return handlers
+        subs = self._matching.get(channel)
+        if subs is None:
+            subs = self._matching[channel] = [sub for sub in self._subs if sub.regex.search(channel)]
+        return subs
 
     def publish(self, channel: str, data) -> None:
         if self._handlers(channel):
@@ -51,8 +80,19 @@ class LocalLCM:
         if not self._queue:
             return 0
         channel, data = self._queue.popleft()
-        for handler in self._handlers(channel):
-            handler(channel, data)
+        subs = self._handlers(channel)[:]
+        for sub in subs:
+            sub.scheduled = True
+        try:
+            for sub in subs:
+                if sub.active:
+                    sub.handler(channel, data)
+        finally:
+            for sub in subs:
+                sub.scheduled = False
+            for sub in reversed(subs):      # LCM removes the dropped ones last first
+                if not sub.active:
+                    self._remove(sub)
         return 1
 
 
