@@ -8,6 +8,7 @@ Space keeps g in two parts so that whole spaces are scored with a few
 array operations: a sparse matrix of static features, and child features
 computed from index arrays over the children's groundings.
 """
+import functools
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -15,8 +16,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import symbols as S
-from .geometry import (MapContext, chair_inside, distance_from_chair, nearest_of_type,
-                       placeholder, relation_holds)
+from .geometry import (MapContext, chair_inside, distance_from_chair, nearest_of_type, placeholder,
+                       relations_between)
 from .words import (ACTION_KINDS, DIRECTIONS, OBJECTIVE_WORDS, OBJECTIVES, REGION_PHRASES,
                     RELATION_PHRASES)
 from .. import vocab
@@ -163,31 +164,34 @@ class Space:
     ent_dist: np.ndarray | None = None   # (E+1,) m from the chair (behaviours; inf: placeholder)
     x_key: list | None = None        # what an objective, turn or rule symbol is named by ('o:quickly')
     holds: np.ndarray | None = None  # (E+1, R+1, E+1): relation r holds of objects a, b (behaviours)
+    # caches of what follows from the symbols alone, not from a map's geometry:
+    # one dict for the spaces of every map with the same objects (_behaviour_layout)
+    shared: dict = field(default_factory=dict, repr=False)
     _table: np.ndarray | None = field(default=None, init=False, repr=False)    # feature_table cache
     _table_n: int = field(default=0, init=False, repr=False)
-    _needs: np.ndarray | None = field(default=None, init=False, repr=False)    # constructed() cache
-    _bits: np.ndarray | None = field(default=None, init=False, repr=False)
     _ent_lists: tuple | None = field(default=None, init=False, repr=False)    # _pick() cache
-    _block_offsets: dict | None = field(default=None, init=False, repr=False)  # _blocks() cache
-    _named_slots: dict | None = field(default=None, init=False, repr=False)
 
     def constructed(self, missing_rules: np.ndarray) -> np.ndarray:
         """HDCG, eq. (1): indexes of the symbols Gamma(R) holds, those that
         need none of the missing rules (a boolean vector over rule_names)."""
-        if self._needs is None:      # each symbol's rules as bits of one integer
-            self._bits = np.left_shift(np.uint64(1), np.arange(len(self.rule_names), dtype=np.uint64))
-            self._needs = (self.requires.toarray().astype(np.uint64) * self._bits).sum(axis=1).astype(np.uint64)
-        missing = np.bitwise_or.reduce(self._bits[missing_rules])
-        return ((self._needs & missing) == 0).nonzero()[0]
+        if "needs" not in self.shared:      # each symbol's rules as bits of one integer
+            bits = np.left_shift(np.uint64(1), np.arange(len(self.rule_names), dtype=np.uint64))
+            needs = (self.requires.toarray().astype(np.uint64) * bits).sum(axis=1).astype(np.uint64)
+            self.shared["needs"] = (bits, needs)
+        bits, needs = self.shared["needs"]
+        missing = np.bitwise_or.reduce(bits[missing_rules])
+        return ((needs & missing) == 0).nonzero()[0]
 
     def __post_init__(self):
-        self.index = {s: i for i, s in enumerate(self.symbols)}
-        self._marks = {}
-        self.ent_index = {e: i for i, e in enumerate(self.entities)}
-        self.x_symbols = {}
-        for i, key in enumerate(self.x_key or ()):
-            if key:
-                self.x_symbols.setdefault(key, []).append(i)
+        if "index" not in self.shared:
+            x_symbols = {}
+            for i, key in enumerate(self.x_key or ()):
+                if key:
+                    x_symbols.setdefault(key, []).append(i)
+            self.shared.update(index={s: i for i, s in enumerate(self.symbols)}, marks={},
+                               ent_index={e: i for i, e in enumerate(self.entities)}, x_symbols=x_symbols)
+        self.index, self._marks = self.shared["index"], self.shared["marks"]
+        self.ent_index, self.x_symbols = self.shared["ent_index"], self.shared["x_symbols"]
 
     def __len__(self):
         return len(self.symbols)
@@ -206,9 +210,8 @@ class Space:
             csr = self.static_matrix(n_features).tocsr()
             counts = np.diff(csr.indptr)
             table = np.full((len(self.symbols), max(1, int(counts.max(initial=0)))), n_features, dtype=np.int64)
-            for i in range(len(self.symbols)):
-                cols = csr.indices[csr.indptr[i]:csr.indptr[i + 1]]
-                table[i, :len(cols)] = cols
+            row = np.repeat(np.arange(len(self.symbols)), counts)
+            table[row, np.arange(len(csr.indices)) - csr.indptr[row]] = csr.indices
             self._table, self._table_n = table, n_features
         return self._table
 
@@ -260,7 +263,7 @@ class Space:
         ent_named; the last entity is "none", never set), per (relation,
         entity) sub, per relation rel_named, per symbol eq and x_named, and
         a last slot, "none", that is never set."""
-        if self._block_offsets is None:
+        if "blocks" not in self.shared:
             E, R, M = len(self.entities) + 1, len(vocab.RELATIONS) + 1, len(self.symbols)
             out, off = {}, 0
             for name, n in (("obj", E), ("sub", R * E), ("sub_any", E), ("head", E), ("fits", E), ("pick", E),
@@ -275,8 +278,8 @@ class Space:
                 named.setdefault(key, []).append(out["rel_named"] + r)
             for key, ix in self.x_symbols.items():
                 named.setdefault(key, []).extend(out["x_named"] + i for i in ix)
-            self._block_offsets, self._named_slots = out, named
-        return self._block_offsets
+            self.shared["blocks"], self.shared["named_slots"] = out, named
+        return self.shared["blocks"]
 
     def child_slots(self, col: np.ndarray) -> np.ndarray:
         """(len(CHILD_FEATURES), M): where child_entries finds feature f of
@@ -319,7 +322,7 @@ class Space:
                 head.add(a)
                 on.append(b["head"] + a)
         for key in named:
-            on += self._named_slots.get(key, ())
+            on += self.shared["named_slots"].get(key, ())
         v = np.zeros(b["size"], bool)
         v[on] = True
         fits = set()
@@ -340,20 +343,30 @@ class Space:
         return pos, columns.col[f, subset[pos]]
 
 
-def _build_space(symbols, static_feats, entities, gindex: FeatureIndex, type_of, rule_names) -> Space:
+class _Layout(NamedTuple):
+    """A space's symbols and what they need, apart from their static
+    features: the same for every map that holds the same objects, and so
+    are the caches in shared (Space.shared)."""
+    symbols: list
+    parts: list
+    a_id: np.ndarray
+    b_id: np.ndarray
+    r_id: np.ndarray
+    kind_id: np.ndarray
+    entities: list
+    requires: sp.csr_matrix
+    rule_names: tuple
+    ent_type: np.ndarray
+    x_key: list
+    shared: dict
+
+
+def _layout(symbols, entities, type_of, rule_names) -> _Layout:
     parts = [S.parse_symbol(s) if not s.startswith(("T:", "R:", "A:", "O:")) else S.Sym("rule", s)
              for s in symbols]
     ent = {e: i for i, e in enumerate(entities)}
     rel = {r: i for i, r in enumerate(vocab.RELATIONS)}
     kinds = sorted({p.kind for p in parts})
-    rows, cols = [], []
-    for i, feats in enumerate(static_feats):
-        for f in feats:
-            c = gindex.get(f)
-            if c is not None:
-                rows.append(i)
-                cols.append(c)
-    static = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(symbols), max(len(gindex), 1)))
     rix = {r: i for i, r in enumerate(rule_names)}
     rr, rc = [], []
     for i, p in enumerate(parts):
@@ -366,13 +379,49 @@ def _build_space(symbols, static_feats, entities, gindex: FeatureIndex, type_of,
     objs_ = lambda p, x: ent.get(x, -1) if p.kind not in (S.TURN, S.OBJECTIVE, "rule") else -1
     tix = {t: i for i, t in enumerate(vocab.REGION_TYPES)}
     ent_type = np.array([tix[type_of(e)] for e in entities] + [-1], dtype=np.int64)
-    return Space(list(symbols), parts, static,
-                 np.array([objs_(p, p.a) for p in parts], dtype=np.int64),
-                 np.array([objs_(p, p.b) for p in parts], dtype=np.int64),
-                 np.array([rel.get(p.r, -1) for p in parts], dtype=np.int64),
-                 np.array([kinds.index(p.kind) for p in parts], dtype=np.int64),
-                 list(entities), requires, tuple(rule_names), ent_type=ent_type,
-                 x_key=[_named_by(p) for p in parts])
+    return _Layout(list(symbols), parts,
+                   np.array([objs_(p, p.a) for p in parts], dtype=np.int64),
+                   np.array([objs_(p, p.b) for p in parts], dtype=np.int64),
+                   np.array([rel.get(p.r, -1) for p in parts], dtype=np.int64),
+                   np.array([kinds.index(p.kind) for p in parts], dtype=np.int64),
+                   list(entities), requires, tuple(rule_names), ent_type, [_named_by(p) for p in parts], {})
+
+
+def _feature_entries(static_feats) -> tuple:
+    """Each symbol's feature names -> (rows, name ids, names) for _static_matrix."""
+    names, rows, ids = {}, [], []
+    for i, feats in enumerate(static_feats):
+        for f in feats:
+            rows.append(i)
+            ids.append(names.setdefault(f, len(names)))
+    return np.array(rows, dtype=np.int64), np.array(ids, dtype=np.int64), list(names)
+
+
+def _static_matrix(n_symbols: int, rows: np.ndarray, ids: np.ndarray, names: list,
+                   gindex: FeatureIndex) -> sp.csr_matrix:
+    """The 0/1 matrix with feature names[ids[i]] on row rows[i]. The entries
+    come symbol by symbol, each symbol's features in order, and a gindex
+    still learning its features (training) is given the names in the order
+    they first appear there, so that it numbers them as it always has."""
+    if gindex.frozen:
+        order = range(len(names))
+    else:
+        uniq, first = np.unique(ids, return_index=True)
+        order = uniq[np.argsort(first)].tolist()
+    column = np.full(len(names), -1, dtype=np.int64)
+    for i in order:
+        c = gindex.get(names[i])
+        if c is not None:
+            column[i] = c
+    cols = column[ids]
+    known = cols >= 0
+    return sp.csr_matrix((np.ones(int(known.sum())), (rows[known], cols[known])),
+                         shape=(n_symbols, max(len(gindex), 1)))
+
+
+def _build_space(symbols, static_feats, entities, gindex: FeatureIndex, type_of, rule_names) -> Space:
+    layout = _layout(symbols, entities, type_of, rule_names)
+    return Space(static=_static_matrix(len(symbols), *_feature_entries(static_feats), gindex), **layout._asdict())
 
 
 def _named_by(p: S.Sym) -> str:
@@ -419,59 +468,102 @@ def _dist_bin(d: float) -> str:
     return "inf" if d == float("inf") else "near" if d < 6 else "mid" if d < 15 else "far"
 
 
+_DIST_BINS = ("near", "mid", "far", "inf")
+_SLOTS = 8           # the most static features a behaviour symbol has
+_OBJECT_SYMBOLS = ((S.OBJ, ""), (S.NAV, ""), (S.TRAV, "")) + tuple(
+    (k, r) for r in vocab.RELATIONS for k in (S.SUB, S.NAVSUB))     # an object's symbols, in order
+_OBJECT_KINDS = (S.OBJ, S.NAV, S.TRAV, S.SUB, S.NAVSUB)
+
+
+class _BehaviourFeatures(NamedTuple):
+    """A behaviour space's static features before the map's geometry: one
+    row of _SLOTS feature name ids per symbol, in the order the features
+    were always listed (-1: none, or one the geometry decides), and the
+    name ids the geometry chooses from."""
+    names: list
+    fixed: np.ndarray        # (M, _SLOTS)
+    kind: np.ndarray         # (J,) _OBJECT_KINDS index of an object's J symbols
+    dist: np.ndarray         # (kind, distance bin) -> "k=K&dist=B"
+    hyp: np.ndarray          # (kind,) "k=K&hyp", likewise nearest and inside
+    nearest: np.ndarray
+    inside: np.ndarray
+    con: tuple               # (a, r, b) entity and relation indexes of the constraint rows
+    con_holds: np.ndarray    # (relation, holds) -> "k=con&r=R&fails", "k=con&r=R&holds"
+    bnearest: int
+
+
+@functools.lru_cache(maxsize=8)
+def _behaviour_layout(objects: tuple) -> tuple:
+    """(_Layout, _BehaviourFeatures) of the behaviour space over objects
+    ((id, type, placeholder), ...: map_objects): the same while the map's
+    regions keep their ids and types, as they do over most of a drive,
+    however their centres and weights move."""
+    rels, E = vocab.RELATIONS, len(objects)
+    names = {}
+    name = lambda n: names.setdefault(n, len(names))
+    # an object's symbol: k=K, k=K&r=R, its type, distance, ph or hyp, nearest, inside, and k=sub&r=R&type=T;
+    # a constraint: k=con, k=con&r=R, atype, btype, holds or fails, aph, bph, bnearest
+    syms, rows = [], []
+    for oid, t, ph in objects:
+        for k, r in _OBJECT_SYMBOLS:
+            syms.append(S.format_symbol(S.Sym(k, oid, r)))
+            rows.append([name(f"k={k}"), name(f"k={k}&r={r}") if r else -1, name(f"k={k}&type={t}"), -1,
+                         name(f"k={k}&ph") if ph else -1, -1, -1, name(f"k={k}&r={r}&type={t}") if k == S.SUB else -1])
+    con = np.array([(ia, ir, ib) for ia in range(E) for ir in range(len(rels)) for ib in range(E)
+                    if objects[ia][0] != objects[ib][0]], dtype=np.int64).reshape(-1, 3).T
+    ph = np.array([p for _, _, p in objects], bool)
+    a_type = np.array([name(f"k=con&atype={t}") for _, t, _ in objects], dtype=np.int64)
+    b_type = np.array([name(f"k=con&btype={t}") for _, t, _ in objects], dtype=np.int64)
+    con_rows = np.full((con.shape[1], _SLOTS), -1, dtype=np.int64)
+    con_rows[:, 0] = name("k=con")
+    con_rows[:, 1] = np.array([name(f"k=con&r={r}") for r in rels], dtype=np.int64)[con[1]]
+    con_rows[:, 2], con_rows[:, 3] = a_type[con[0]], b_type[con[2]]
+    con_rows[ph[con[0]], 5] = name("k=con&aph")
+    con_rows[ph[con[2]], 6] = name("k=con&bph")
+    syms += [f"{objects[a][0]}({rels[r]}({objects[b][0]}))" for a, r, b in con.T.tolist()]
+    tail = [(S.Sym(S.TURN, d), [name("k=turn"), name(f"k=turn&a={d}")]) for d in DIRECTIONS]
+    tail += [(S.Sym(S.STOP), [name("k=stop")])]
+    tail += [(S.Sym(S.OBJECTIVE, o), [name("k=objective"), name(f"k=objective&a={o}")]) for o in OBJECTIVES]
+    syms += [S.format_symbol(p) for p, _ in tail]
+    rows += [ids + [-1] * (_SLOTS - len(ids)) for _, ids in tail]
+    fixed = np.concatenate([np.array(rows[:E * len(_OBJECT_SYMBOLS)], dtype=np.int64).reshape(-1, _SLOTS), con_rows,
+                            np.array(rows[E * len(_OBJECT_SYMBOLS):], dtype=np.int64).reshape(-1, _SLOTS)])
+    table = lambda fmt: np.array([name(fmt.format(k=k)) for k in _OBJECT_KINDS], dtype=np.int64)
+    dist = np.array([[name(f"k={k}&dist={b}") for b in _DIST_BINS] for k in _OBJECT_KINDS], dtype=np.int64)
+    hyp, nearest, inside = table("k={k}&hyp"), table("k={k}&nearest"), table("k={k}&inside")
+    con_holds = np.array([[name(f"k=con&r={r}&fails"), name(f"k=con&r={r}&holds")] for r in rels], dtype=np.int64)
+    bnearest = name("k=con&bnearest")
+    features = _BehaviourFeatures(list(names), fixed, np.array([_OBJECT_KINDS.index(k) for k, _ in _OBJECT_SYMBOLS]),
+                                  dist, hyp, nearest, inside, tuple(con), con_holds, bnearest)
+    types = {oid: t for oid, t, _ in objects}
+    return _layout(syms, [oid for oid, _, _ in objects], types.__getitem__, RULES_BEHAVIOUR), features
+
+
 def behaviour_space(ctx: MapContext, gindex: FeatureIndex) -> Space:
     """Every behaviour symbol over a map: objects, subspaces, constraints,
     actions and objectives, with geometry features relative to the chair."""
     objs = map_objects(ctx)
-    rels = vocab.RELATIONS
+    layout, f = _behaviour_layout(tuple((o.id, o.type, o.placeholder) for o in objs))
+    E, R = len(objs), len(vocab.RELATIONS)
     full = MapContext(tuple(objs), ctx.chair)
-    geo = {}
-    for o in objs:
-        g = [f"type={o.type}", f"dist={_dist_bin(distance_from_chair(o, ctx.chair))}"]
-        g += ["ph"] if o.placeholder else ([] if o.observed else ["hyp"])
-        if nearest_of_type(o, full):
-            g.append("nearest")
-        if chair_inside(o, ctx.chair):
-            g.append("inside")
-        geo[o.id] = g
-    syms, feats = [], []
-    relation_cache = {}
-
-    def add(p: S.Sym, extra):
-        syms.append(S.format_symbol(p))
-        feats.append(_kind_feats(p) + [f"k={p.kind}&{e}" for e in extra])
-
-    for o in objs:
-        add(S.Sym(S.OBJ, o.id), geo[o.id])
-        add(S.Sym(S.NAV, o.id), geo[o.id])
-        add(S.Sym(S.TRAV, o.id), geo[o.id])
-        for r in rels:
-            add(S.Sym(S.SUB, o.id, r), [f"{g}" for g in geo[o.id]] + [f"r={r}&{g}" for g in geo[o.id][:1]])
-            add(S.Sym(S.NAVSUB, o.id, r), geo[o.id])
-    for ia, a in enumerate(objs):
-        for r in rels:
-            for ib, b in enumerate(objs):
-                if a.id == b.id:
-                    continue
-                holds = relation_cache[(ia, rels.index(r), ib)] = relation_holds(r, a, b, ctx.chair)
-                extra = [f"atype={a.type}", f"btype={b.type}", f"r={r}&{'holds' if holds else 'fails'}"]
-                extra += ["aph"] if a.placeholder else []
-                extra += ["bph"] if b.placeholder else []
-                extra += ["bnearest"] if "nearest" in geo[b.id] else []
-                add(S.Sym(S.CON, a.id, r, b.id), extra)
-    for d in DIRECTIONS:
-        add(S.Sym(S.TURN, d), [f"a={d}"])
-    add(S.Sym(S.STOP), [])
-    for o in OBJECTIVES:
-        add(S.Sym(S.OBJECTIVE, o), [f"a={o}"])
-    types = {o.id: o.type for o in objs}
-    space = _build_space(syms, feats, [o.id for o in objs], gindex, lambda x: types[x], RULES_BEHAVIOUR)
-    E, R = len(objs), len(rels)
+    dist = [distance_from_chair(o, ctx.chair) for o in objs]
     holds = np.zeros((E + 1, R + 1, E + 1), bool)
-    for (i, k, j), h in relation_cache.items():
-        holds[i, k, j] = h
+    holds[:E, :R, :E] = relations_between(objs, ctx.chair)
+    grid = f.fixed.copy()
+    per_object = grid[:E * len(_OBJECT_SYMBOLS)].reshape(E, len(_OBJECT_SYMBOLS), _SLOTS)
+    per_object[:, :, 3] = f.dist[f.kind[None, :], np.array([_DIST_BINS.index(_dist_bin(d)) for d in dist])[:, None]]
+    per_object[np.array([not o.placeholder and not o.observed for o in objs], bool), :, 4] = f.hyp[f.kind]
+    nearest = np.array([nearest_of_type(o, full) for o in objs], bool)
+    per_object[nearest, :, 5] = f.nearest[f.kind]
+    per_object[np.array([chair_inside(o, ctx.chair) for o in objs], bool), :, 6] = f.inside[f.kind]
+    a, r, b = f.con
+    con = grid[E * len(_OBJECT_SYMBOLS):E * len(_OBJECT_SYMBOLS) + len(a)]
+    con[:, 4] = f.con_holds[r, holds[a, r, b].astype(np.int64)]
+    con[nearest[b], 7] = f.bnearest
+    rows, slots = (grid >= 0).nonzero()
+    space = Space(static=_static_matrix(len(grid), rows, grid[rows, slots], f.names, gindex), **layout._asdict())
     space.holds = holds
-    space.ent_dist = np.array([distance_from_chair(o, ctx.chair) for o in objs] + [np.inf])
+    space.ent_dist = np.array(dist + [np.inf])
     return space
 
 

@@ -13,7 +13,7 @@ import scipy.optimize
 import scipy.sparse as sp
 from tqdm import tqdm
 
-from .features import FeatureIndex, Space, child_columns
+from .features import ChildColumns, FeatureIndex, Space, child_columns
 
 
 @dataclass
@@ -28,18 +28,19 @@ class FactorModel:
     def __init__(self, lindex: FeatureIndex, gindex: FeatureIndex, W: np.ndarray | None = None):
         self.lindex, self.gindex = lindex, gindex
         self.W = W
-        self._cols = {}
         self._padded = None
 
     def lang_vector(self, names) -> np.ndarray:
         ix = self.lindex.ix
         return np.array(sorted({ix[n] for n in names if n in ix}), dtype=np.int64)
 
-    def columns(self, space: Space) -> dict:
-        key = id(space)
-        if key not in self._cols:
-            self._cols[key] = (space, child_columns(space, self.gindex))
-        return self._cols[key][1]
+    def columns(self, space: Space) -> ChildColumns:
+        """child_columns, kept with the space's shared caches: the spaces of
+        one map's objects share them however often its geometry changes."""
+        cache = space.shared.setdefault("columns", {})
+        if self not in cache:
+            cache[self] = child_columns(space, self.gindex)
+        return cache[self]
 
     def scorer(self, lang_ix, space: Space, subset=None, named=frozenset()):
         """children's groundings -> scores of every symbol of space, or only
