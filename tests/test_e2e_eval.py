@@ -98,6 +98,18 @@ def test_chair_eval_runs_the_good_entries_and_reports_the_broken(broken_inputs, 
     assert "| known_map | 2 | 100% |" in report and "bad-goal" in report
     assert (out / "methods.png").stat().st_size > 10_000
 
+    # An evaluation stopped early leaves its journal only: --merge reports what it finished.
+    stopped = tmp_path / "stopped"
+    stopped.mkdir()
+    lines = (out / "runs.jsonl").read_text().splitlines()
+    (stopped / "runs.jsonl").write_text(lines[0] + "\n")
+    p = subprocess.run([PYTHON, "-m", "procs.cli", "eval", "--merge", str(stopped), "--out", str(tmp_path / "merged"),
+                        "-q"], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr[-3000:]
+    merged = json.loads((tmp_path / "merged" / "results.json").read_text())
+    assert validate_results(merged) == [] and merged["fidelity"] == "kinematic"
+    assert [r["direction"] for r in merged["runs"]] == [json.loads(lines[0])["direction"]]
+
 
 def test_cross_validation_splits_are_disjoint_and_seeded():
     import numpy as np

@@ -67,7 +67,8 @@ def run_jobs(jobs: list, workers: int = 1, progress: bool = True, desc: str = "e
         results[i] = out
         if journal is not None:
             with journal.open("a") as f:
-                f.write(json.dumps(out[0] if out[0] is not None else {"failed": out[1]}) + "\n")
+                line = {**out[0], "fidelity": jobs[i].fidelity} if out[0] is not None else {"failed": out[1]}
+                f.write(json.dumps(line) + "\n")
         ok += out[0] is not None and out[0]["success"]
         bar.update(1)
         bar.set_postfix(success=f"{ok}/{bar.n}")

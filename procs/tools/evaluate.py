@@ -67,7 +67,9 @@ def add_arguments(parser):
                     help="DAgger iterations per trial (default 2)")
     parser.add_argument("--merge", nargs="+", default=[], metavar="DIR",
                         help="include the results.json files under these folders (earlier chair eval --out "
-                             "folders) in this report, merged with what this run adds")
+                             "folders) in this report, merged with what this run adds; an evaluation stopped "
+                             "early contributes the episodes its runs.jsonl holds (at --fidelity if the "
+                             "journal does not say)")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
 
 
@@ -106,16 +108,38 @@ def print_table(exp, runs) -> None:
         print("\n".join(method_rows(method_table(runs), exp.paper)))
 
 
-def load_done(dirs) -> tuple:
+def _journal_doc(path: Path, root: Path, fidelity: str) -> dict:
+    """An interrupted evaluation's runs.jsonl as a results document: the
+    experiment is its folder under root; lines written before the journal
+    named the fidelity take the given one."""
+    runs, failed, fids = [], [], set()
+    for line in path.read_text().splitlines():
+        r = json.loads(line)
+        if "failed" in r:
+            failed.append(r["failed"])
+            continue
+        fids.add(r.pop("fidelity", fidelity))
+        runs.append(r)
+    if len(fids) > 1:
+        raise ValueError(f"{path}: runs at several fidelities {sorted(fids)}")
+    folder = path.parent.relative_to(root).as_posix()
+    return {"experiment": "directions" if folder == "." else folder, "runs": runs, "failed": failed,
+            "fidelity": fids.pop() if fids else fidelity}
+
+
+def load_done(dirs, fidelity: str = "fast") -> tuple:
     """Experiments already run: (experiment, runs, failures, wall_s, workers, fidelity) per name
     from every results.json under dirs (runs of the same experiment merged, a later episode
     of the same world, direction, method and seed replacing an earlier one), and the
-    cross-validation result if any."""
+    cross-validation result if any. A runs.jsonl with no results.json beside it (an
+    evaluation stopped early) contributes the episodes it finished."""
     from procs.evaluation.experiments import Experiment, paper_reference
     done, cv = {}, None
     for d in dirs:
-        for path in sorted(Path(d).rglob("results.json")):
-            doc = json.loads(path.read_text())
+        docs = [json.loads(p.read_text()) for p in sorted(Path(d).rglob("results.json"))]
+        docs += [_journal_doc(p, Path(d), fidelity) for p in sorted(Path(d).rglob("runs.jsonl"))
+                 if not (p.parent / "results.json").exists()]
+        for doc in docs:
             if "trials" in doc:
                 cv = doc
                 continue
@@ -155,7 +179,7 @@ def run(args) -> int:
     out_dir.mkdir(parents=True, exist_ok=True)
     try:
         kw = episode_kw(args)
-        done, cv = load_done(args.merge)
+        done, cv = load_done(args.merge, args.fidelity)
     except (ValueError, OSError, KeyError) as exc:
         print(f"chair eval: {exc!r}", file=sys.stderr)
         return 2
