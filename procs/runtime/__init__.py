@@ -4,7 +4,7 @@ class, the composed harness and the standalone entry point.
     bus.py         Bus: typed subscribe/publish over lcm.LCM, counting bad input
     clock.py       WallClock (standalone) and SimClock (composed)
     process.py     Process: handlers, clock-driven timers, status, clean stop
-    composed.py    Composition: several processes in one Python process on memq://
+    composed.py    Composition: several processes in one Python process on an in-process queue (LocalLCM, memq://'s semantics)
     standalone.py  run one Process class as its own OS process (python -m procs.X)
 """
 from .bus import Bus, BusStats

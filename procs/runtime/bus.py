@@ -32,7 +32,7 @@ class BusStats:
 class Bus:
     """One process's view of an LCM instance.
 
-    Several Bus objects may share one lcm.LCM (composed mode on memq://);
+    Several Bus objects may share one lcm.LCM (composed mode, on the composition's in-process queue);
     each keeps its own subscriptions and counters.
     """
 

@@ -10,7 +10,7 @@ process fills in its handlers and timers.
             self.every(0.5, self.tick)
 
 The same object runs standalone (run(), wall clock, UDP multicast) or
-composed (Composition steps it under a SimClock on memq://).
+composed (Composition steps it under a SimClock on its in-process queue).
 """
 import logging
 import select
