@@ -245,3 +245,12 @@ def test_exploring_never_takes_stop_for_want_of_a_frontier():
     f.command("c1", behaviour_from_strings(["navigate(type:auditorium)"]), 0.0)
     assert f.decide(1.0) is None
     assert f.state == FAILED and "type:auditorium" in f.message
+
+    # The box opened east onto unknown space: its one frontier is where the
+    # chair was just blocked. With nothing else left, that end is tried again.
+    cells[5:21, 21:] = -1
+    f.set_grid(cells, 0.1, (-1.3, -1.3), frontiers=[(1.4, 0.0)])
+    f.command("c2", behaviour_from_strings(["navigate(type:auditorium)"]), 2.0)
+    f.blocked_ends = [(np.array([1.4, 0.0]), 60.0)]
+    record = f.decide(3.0)
+    assert f.state == FOLLOWING and record.actions[record.chosen].kind == "frontier"

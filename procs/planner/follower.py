@@ -214,9 +214,13 @@ class Follower:
             self._finish(FAILED, "the chair is boxed in on the occupancy grid")
             return None
         field = distances_from(self.grid, src)
-        actions = self._reachable(action_set(self.belief, field, chair_xy, self.frontiers, self.params.actions),
-                                  now_s)
+        every = action_set(self.belief, field, chair_xy, self.frontiers, self.params.actions)
+        actions = self._reachable(every, now_s)
         choice = self._choose(actions, step, chair_xy)
+        if choice is None and len(actions) < len(every):
+            # the ends the chair was blocked short of were all that was left: try them again
+            actions = every
+            choice = self._choose(actions, step, chair_xy)
         if choice is None:
             self._finish(FAILED, f"nothing left to explore, and no {step.target} seen")
             return None

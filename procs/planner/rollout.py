@@ -272,7 +272,8 @@ def episode_result(world, direction, method, seed, truth, follower, command_id, 
            "spl": round(spl(success, shortest, distance), 4),
            "decision_ms_p50": round(float(np.percentile(ms, 50)), 3),
            "decision_ms_p99": round(float(np.percentile(ms, 99)), 3),
-           "collisions": collisions, "decisions": int(follower.decisions)}
+           "collisions": collisions, "decisions": int(follower.decisions),
+           "outcome": follower.message or ("following" if follower.state == FOLLOWING else "")}
     if hook is not None:
         run["demos"] = hook.demos
     return run
