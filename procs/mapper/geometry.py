@@ -61,10 +61,12 @@ def signed_distance(p: np.ndarray, center: np.ndarray, angle, half: np.ndarray) 
     return outside + inside
 
 
-def box_corners(center: np.ndarray, angle: float, half: np.ndarray) -> np.ndarray:
-    """The 4 corners (4, 2), counter-clockwise."""
+def box_corners(center: np.ndarray, angle, half: np.ndarray) -> np.ndarray:
+    """The 4 corners (..., 4, 2), counter-clockwise, of one box or of boxes
+    (center, half (..., 2), angle (...))."""
     signs = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]], dtype=float)
-    return np.asarray(center) + rotate(signs * np.asarray(half), angle)
+    return np.asarray(center)[..., None, :] + rotate(signs * np.asarray(half)[..., None, :],
+                                                     np.asarray(angle)[..., None])
 
 
 def box_gap(c1, a1, h1, c2, a2, h2) -> np.ndarray:

@@ -11,14 +11,14 @@ from .geometry import box_corners
 from .occupancy import OccupancyGrid
 
 
-def _region(rid, rtype, observed, center, angle, half, sigma, node_ids) -> region_t:
+def _region(rid, rtype, observed, center, corners, sigma, node_ids) -> region_t:
     r = region_t()
     r.id = int(rid)
     r.region_type = rtype
     r.observed = bool(observed)
     r.center = [float(center[0]), float(center[1])]
     r.covariance = [float(sigma) ** 2, 0.0, 0.0, float(sigma) ** 2]
-    r.extent = box_corners(center, angle, half).tolist()
+    r.extent = corners
     r.npoints = len(r.extent)
     r.node_ids = [int(n) for n in node_ids]
     r.nnodes = len(r.node_ids)
@@ -60,14 +60,17 @@ def semantic_map_message(f: SemanticMapFilter, utime: int) -> semantic_map_t:
     msg.node_xy = [list(xy) for xy in topo.node_xy]
     msg.current_node = msg.node_ids[-1] if msg.node_ids else -1
     sigma = topo.center_sigma_m()
-    observed = [_region(r.id, r.type, True, r.center, r.angle, r.half, sigma, r.node_ids)
-                for r in (topo.regions[k] for k in sorted(topo.regions))]
+    observed = [_region(r.id, r.type, True, r.center, box_corners(r.center, r.angle, r.half).tolist(), sigma,
+                        r.node_ids) for r in (topo.regions[k] for k in sorted(topo.regions))]
     transitions = [_edge(a, b, "transition") for a, b in topo.transitions]
     particles = []
-    for i, weight in zip(*distinct_particles(f)):
+    first, weights = distinct_particles(f)
+    # every slot's box of every particle sent, in one call: a few boxes each, many particles
+    corners = box_corners(f.hc[first], f.ha[first], f.hh[first]).tolist()
+    for n, (i, weight) in enumerate(zip(first, weights)):
         p = map_particle_t()
         p.id, p.weight = int(i), float(weight)
-        hyps = [_region(s.hyp_id, s.type, False, f.hc[i, k], f.ha[i, k], f.hh[i, k], f.hs[i, k], [])
+        hyps = [_region(s.hyp_id, s.type, False, f.hc[i, k], corners[n][k], f.hs[i, k], [])
                 for k, s in enumerate(f.slots) if f.alive[i, k]]
         p.regions = observed + hyps
         p.nregions = len(p.regions)
