@@ -210,3 +210,18 @@ def test_a_room_seen_whole_through_its_door_can_be_entered():
     assert len(ends) >= 2
     assert ((ends[:, 0] > 2.0) & (ends[:, 0] < 7.0) & (ends[:, 1] > 3.5) & (ends[:, 1] < 7.0)).all(), ends
     assert all(np.hypot(*(a.end - chair)) >= 1.0 for a in actions if a.kind != "stop")
+
+
+def test_no_region_action_ends_where_the_controller_would_be_done_at_once():
+    """Inside a region, 0.4 m from where its action would end (1.5 m in from
+    the wall): no action, since the controller would finish it at once and
+    the policy could choose it again and again; 1 m from it there is one."""
+    grid = planning_grid(np.zeros((100, 100), np.int8), 0.1, (0.0, 0.0), inflation_m=0.38)
+    room = Region(1, "office", True, np.array([5.0, 5.0]), box(2.0, 2.0, 8.0, 8.0))
+    belief = Belief([Sample(1.0, {1: room}, [], 0)])
+    def region_ends(chair):
+        field = distances_from(grid, nearest_free_cell(grid, chair))
+        return [a for a in action_set(belief, field, np.array(chair), []) if a.kind == "region"]
+    assert region_ends([5.0, 3.1]) == []
+    (a,) = region_ends([5.0, 2.5])
+    assert a.end[1] == pytest.approx(3.5, abs=0.11) and a.length == pytest.approx(1.0, abs=0.15)

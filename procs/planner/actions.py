@@ -37,7 +37,9 @@ class Action:
 class ActionParams:
     node_spacing_m: float = 2.0     # keep visited nodes at least this far apart
     min_travel_m: float = 1.0       # drop node and frontier actions that end this close to the chair
-    min_region_travel_m: float = 0.3  # ... actions into a region (their end lies inside it)
+    min_region_travel_m: float = 0.5  # ... actions into a region (their end lies inside it); twice the
+                                     # controller's goal tolerance: an action it finishes at once held
+                                     # the chair still, chosen again at every decision (po-01, 30 s)
     max_nodes: int = 24
     snap_m: float = 1.5             # move an end onto the nearest reachable cell within this
     region_inset_m: float = 1.5     # a region action ends this far inside the region
