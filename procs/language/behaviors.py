@@ -8,7 +8,6 @@ command names but the map lacks becomes the placeholder `type:T`, so a
 behaviour exists before any hypothesis does (docs/protocol.md).
 """
 import math
-import re
 from dataclasses import dataclass
 
 from .. import vocab
@@ -18,7 +17,6 @@ from .tree import Tree
 from .words import DEFAULT_OBJECTIVE, region_name, relation_name
 
 _KIND_ORDER = {S.TURN: 0, S.TRAV: 1, S.NAV: 2, S.NAVSUB: 2, S.STOP: 3}
-_REGION_NAME = re.compile(r"\br\d+\b")
 
 
 @dataclass(frozen=True)
@@ -115,8 +113,9 @@ def existence(b: Behaviour, ctx: MapContext) -> float:
     """The probability that every region b names exists: the product of
     their particles' weights (MapObject.p; 1 for a placeholder or an object
     every particle holds)."""
+    names = {o for s in b.steps + b.constraints for o in S.objects_of(S.parse_symbol(s))}
     p = 1.0
-    for name in sorted(set(_REGION_NAME.findall(" ".join(b.steps + b.constraints)))):
+    for name in sorted(names):
         obj = ctx.by_id.get(name)
         if obj is not None:
             p *= obj.p
