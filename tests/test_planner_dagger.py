@@ -48,7 +48,7 @@ def test_dagger_learns_to_reach_the_goal_region(tmp_path):
     directions = [d for d in load_directions([CORPUS_DIR / "paper_office.yaml"], worlds) if d.id in ("po-01", "po-06")]
     assert len(directions) == 2
     params = DaggerParams(iterations=2, learn=LearnParams(epochs=20))
-    policy, history = dagger(directions, worlds, params, seed=0, run_episode=true_map_episode, progress=False)
+    policy, history, _ = dagger(directions, worlds, params, seed=0, run_episode=true_map_episode, progress=False)
     assert history[0].beta == 1.0 and history[1].beta == 0.5
     assert history[0].success_rate == 1.0                      # the expert alone reaches both goals
     assert history[1].states > history[0].states > 10          # aggregated over iterations

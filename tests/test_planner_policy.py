@@ -138,7 +138,7 @@ def test_subgradient_matches_loss_and_learning_recovers_expert():
         demos.append(Demo(F, int(np.argmin(F @ W_true))))
     W = rng.normal(size=3 * D) * 0.1
     d = demos[0]
-    a = loss_augmented_action(W, d.F, d.expert)
+    a = loss_augmented_action(W, d)
     margin = np.ones(len(d.F))
     margin[d.expert] = 0
     assert a == int(np.argmin(d.F @ W - margin))

@@ -47,9 +47,9 @@ def run_trial(task) -> dict:
     train_i, test_i = split(len(corpus), params.n_train, params.n_test, rng)
     train, test = [corpus[i] for i in train_i], [corpus[i] for i in test_i]
     kw = {"language_model_dir": language_model_dir} if language_model_dir else {}
-    policy, _ = dagger(train, worlds, DaggerParams(iterations=params.dagger_iterations, fidelity=params.fidelity,
-                                                   particles=params.particles),
-                       params.seed * 100_003 + trial, run_episode, progress=False, **kw)
+    policy = dagger(train, worlds, DaggerParams(iterations=params.dagger_iterations, fidelity=params.fidelity,
+                                                particles=params.particles),
+                    params.seed * 100_003 + trial, run_episode, progress=False, **kw)[0]
     out = {"trial": trial, "train": [d.id for d in train], "test": [d.id for d in test]}
     for label, belief in (("with", True), ("without", False)):
         p = BeliefPolicy(policy.W, policy.K, belief_space=belief)

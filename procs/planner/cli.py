@@ -12,6 +12,7 @@ import shlex
 import sys
 from pathlib import Path
 
+from .learning import LearnParams
 from .policy import DEFAULT_WEIGHTS
 
 
@@ -21,7 +22,7 @@ def add_arguments(parser):
                        description=__doc__.split("\n")[0])
     t.add_argument("--directions", nargs="+", required=True, metavar="FILE",
                    help="directions files (FORMATS.md), e.g. procs/planner/directions/*.yaml")
-    t.add_argument("--iterations", type=int, default=4, help="DAgger iterations (default 4)")
+    t.add_argument("--iterations", type=int, default=4, help="DAgger iterations (default 4; 0: only --demos)")
     t.add_argument("--seed", type=int, default=0, help="seed of episodes and SGD order (default 0)")
     t.add_argument("--out", default=str(DEFAULT_WEIGHTS), help="weights file (default %(default)s)")
     t.add_argument("--fidelity", choices=("kinematic", "fast"), default="kinematic",
@@ -33,6 +34,13 @@ def add_arguments(parser):
     t.add_argument("--alpha0", type=float, default=0.5, help="step size alpha0 (alpha_t = alpha0 / t^gamma)")
     t.add_argument("--gamma", type=float, default=0.5, help="step size decay exponent gamma")
     t.add_argument("--epochs", type=int, default=30, help="passes over the aggregate per iteration")
+    t.add_argument("--regret-scale", type=float, default=LearnParams.regret_scale_m, metavar="M",
+                   help="cost-sensitive margin min(1, regret / M) (learning.py); 0: the paper's 0/1 margin "
+                        "(default %(default)s)")
+    t.add_argument("--save-demos", metavar="FILE.npz",
+                   help="also write the aggregate of labelled states after each iteration (retrain from it with --demos)")
+    t.add_argument("--demos", nargs="+", metavar="FILE.npz", default=[],
+                   help="start the aggregate with these saved states; with --iterations 0, train on them alone")
     t.add_argument("--max-time", type=float, default=240.0, metavar="S",
                    help="give up an episode after S simulated seconds (default %(default)s)")
     t.add_argument("--workers", type=int, default=1, help="episodes run in this many processes (default 1)")
@@ -47,7 +55,7 @@ def add_arguments(parser):
 def run(args) -> int:
     from .dagger import DaggerParams, dagger, plot_learning_curve
     from .directions import DirectionsError, load_directions
-    from .learning import LearnParams
+    from .learning import load_demos, save_demos
     from .rollout import run_episode
     worlds = {}
     try:
@@ -57,16 +65,29 @@ def run(args) -> int:
         return 2
     if args.only:
         directions = [d for d in directions if d.id in set(args.only)]
-    if not directions:
+    try:
+        demos = [d for path in args.demos for d in load_demos(path)]
+    except ValueError as exc:
+        print(f"chair planner train: {exc}", file=sys.stderr)
+        return 2
+    if not directions and not (demos and args.iterations == 0):
         print("chair planner train: no directions to train on", file=sys.stderr)
+        return 2
+    if args.iterations == 0 and not demos:
+        print("chair planner train: --iterations 0 needs --demos", file=sys.stderr)
         return 2
     params = DaggerParams(iterations=args.iterations, beta0=args.beta0, decay=args.decay,
                           fidelity=args.fidelity, particles=args.particles, max_time_s=args.max_time,
-                          learn=LearnParams(lam=args.lam, alpha0=args.alpha0, gamma=args.gamma, epochs=args.epochs))
+                          learn=LearnParams(lam=args.lam, alpha0=args.alpha0, gamma=args.gamma, epochs=args.epochs,
+                                            regret_scale_m=args.regret_scale))
     extra = {"language_model_dir": args.language_model} if args.language_model else {}
     if args.true_map:
         extra["true_map"] = True
-    policy, history = dagger(directions, worlds, params, args.seed, run_episode, workers=args.workers, **extra)
+    def saved(stats, aggregate):
+        if args.save_demos:
+            save_demos(args.save_demos, aggregate)
+    policy, history, _ = dagger(directions, worlds, params, args.seed, run_episode, workers=args.workers,
+                                demos=demos, after_iteration=saved, **extra)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     policy.meta["command"] = "chair " + shlex.join(sys.argv[1:])
@@ -76,6 +97,7 @@ def run(args) -> int:
     (out.with_name("training.json")).write_text(json.dumps(policy.meta, indent=1) + "\n")
     for h in history:
         print(f"iteration {h.iteration}: beta {h.beta:.2f}, rollout success {h.success_rate:.2f}, "
-              f"states {h.states} (+{h.new_states}), objective {h.objective:.4f}, agreement {h.agreement:.3f}")
+              f"states {h.states} (+{h.new_states}), objective {h.objective:.4f}, agreement {h.agreement:.3f}, "
+              f"regret {h.regret_m:.2f} m")
     print(f"wrote {out}, {out.with_name('learning_curve.png')}, {out.with_name('training.json')}")
     return 0

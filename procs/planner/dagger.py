@@ -19,7 +19,7 @@ from tqdm import tqdm
 from ..tools.workers import in_workers
 from .expert import Expert
 from .features import D
-from .learning import LearnParams, agreement, mean_loss, train_max_margin
+from .learning import LearnParams, agreement, mean_loss, mean_regret, train_max_margin
 from .policy import BeliefPolicy
 
 
@@ -45,6 +45,7 @@ class IterationStats:
     states: int
     objective: float           # eq. (18) on the aggregate, after retraining
     agreement: float           # share of aggregate states where policy = expert
+    regret_m: float            # mean regret of the policy's choice on the aggregate (m, each capped at 10)
     epoch_objective: list
 
 
@@ -64,14 +65,21 @@ def _episode(run_episode, episode_kw, task) -> dict:
 
 
 def dagger(directions, worlds: dict, params: DaggerParams, seed: int, run_episode, progress: bool = True,
-           workers: int = 1, **episode_kw) -> tuple:
-    """Train from scratch; returns (policy, [IterationStats]). episode_kw go
-    to run_episode; workers > 1 runs an iteration's episodes in that many
-    processes (run_episode must then be a module-level function)."""
+           workers: int = 1, demos=(), after_iteration=None, **episode_kw) -> tuple:
+    """Train from scratch; returns (policy, [IterationStats], aggregate demos).
+    episode_kw go to run_episode; workers > 1 runs an iteration's episodes
+    in that many processes (run_episode must then be a module-level
+    function). demos: states labelled before (a saved aggregate) to start
+    the aggregate with; with iterations = 0 the weights are trained on them alone.
+    after_iteration(stats, demos) is called after each retraining (to save
+    the aggregate as it grows: a long training may be cut short)."""
     rng = np.random.default_rng(seed)
     W = np.zeros(params.K * D)
     t = 0
-    demos, history = [], []
+    demos, history = list(demos), []
+    if demos and not params.iterations:
+        W, curve, t = train_max_margin(demos, W, params.learn, rng, t)
+        history.append(_stats(0, 0.0, 0, 0.0, 0, demos, W, params.learn, curve))
     episode = partial(_episode, run_episode, episode_kw)
     for it in range(params.iterations):
         beta = params.beta0 * params.decay ** it
@@ -89,13 +97,20 @@ def dagger(directions, worlds: dict, params: DaggerParams, seed: int, run_episod
         demos.extend(new)
         successes = sum(r["success"] for r in runs)
         W, curve, t = train_max_margin(demos, W, params.learn, rng, t)
-        history.append(IterationStats(it + 1, beta, len(directions), successes / max(len(directions), 1),
-                                      len(new), len(demos), mean_loss(W, demos, params.learn.lam),
-                                      agreement(W, demos), curve))
+        history.append(_stats(it + 1, beta, len(directions), successes / max(len(directions), 1),
+                              len(new), demos, W, params.learn, curve))
+        if after_iteration is not None:
+            after_iteration(history[-1], demos)
     meta = {"seed": seed, "dagger": {k: v for k, v in asdict(params).items() if k != "learn"},
             "learn": asdict(params.learn), "states": len(demos),
             "history": [asdict(h) for h in history]}
-    return BeliefPolicy(W, params.K, meta=meta), history
+    return BeliefPolicy(W, params.K, meta=meta), history, demos
+
+
+def _stats(iteration, beta, episodes, success_rate, new, demos, W, learn: LearnParams, curve) -> IterationStats:
+    return IterationStats(iteration, beta, episodes, success_rate, new, len(demos),
+                          mean_loss(W, demos, learn.lam, learn.regret_scale_m), agreement(W, demos),
+                          mean_regret(W, demos), curve)
 
 
 def plot_learning_curve(history, path) -> None:

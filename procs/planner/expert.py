@@ -98,6 +98,16 @@ class Expert:
     # -- labelling --------------------------------------------------------------
     def label(self, actions, chair_xy, step, belief: Belief, final: bool) -> int:
         """Index of the expert's action among actions (actions[0] is stop)."""
+        return self.judge(actions, chair_xy, step, belief, final)[0]
+
+    def judge(self, actions, chair_xy, step, belief: Belief, final: bool) -> tuple:
+        """(the expert's action, every action's regret in m).
+
+        An action's true cost is its length plus the true cost-to-go from its
+        end; stop costs 0 once arrived and is infinite before (it fails the
+        direction). The regret is how much more than the expert's action an
+        action costs: inf for stop before arrival and for the actions the
+        expert rules out because they make no progress."""
         step_type = None
         if step.target is not None:
             step_type = step.target.type
@@ -105,15 +115,17 @@ class Expert:
                 regions = [ground(s, step.target, chair_xy) for s in belief.samples]
                 step_type = next((r.type for r in regions if r is not None), None)
         target = self.target_region(step_type, final)
-        if self.arrived(chair_xy, target):
-            return 0
+        total = np.full(len(actions), np.inf)
         moving = [i for i, a in enumerate(actions) if a.kind != "stop"]
-        if not moving:
-            return 0
-        ends = np.array([actions[i].end for i in moving])
-        ctg = self.cost_to_go(ends, target)
-        total = np.array([actions[i].length for i in moving]) + ctg
+        if moving:
+            ends = np.array([actions[i].end for i in moving])
+            ctg = self.cost_to_go(ends, target)
+            total[moving] = np.array([actions[i].length for i in moving]) + ctg
+        if self.arrived(chair_xy, target) or not moving:
+            total[0] = 0.0
+            return 0, total - total[0]
         nearer = ctg <= self.cost_to_go(chair_xy, target)[0] - self.min_progress_m
         if nearer.any():
-            total[~nearer] = np.inf
-        return moving[int(np.argmin(total))]
+            total[np.array(moving)[~nearer]] = np.inf
+        best = int(np.argmin(total))
+        return best, np.maximum(total - total[best], 0.0)

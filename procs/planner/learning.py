@@ -8,6 +8,14 @@ and the index of the expert's action a*. The loss (eq. (18)) is
 l_xa = 0 for a = a* and 1 otherwise; its subgradient (eq. (19)) is
 lambda W + F_a* - F_a' with a' the loss-augmented action (eq. (20)), and the
 step is W <- W - alpha_t g with alpha_t = alpha0 / t^gamma.
+
+A demonstration may carry every action's regret (how many metres more than
+a* it costs on the true map). The margin is then cost-sensitive, as in
+Ratliff et al.'s maximum margin planning that the paper builds on:
+l_xa = min(1, regret_a / regret_scale_m). An action nearly as good as a*
+(two places 1.5 m apart on the way) then needs almost no margin, where the
+0/1 margin demands that the policy separate them by 1 like any bad action;
+regret_scale_m = 0 is the paper's 0/1 margin.
 """
 from dataclasses import dataclass
 
@@ -18,6 +26,7 @@ import numpy as np
 class Demo:
     F: np.ndarray          # (A, K*D)
     expert: int            # index of a*
+    regret: np.ndarray | None = None   # (A,) m more than a* costs on the true map (inf: fails)
 
 
 @dataclass
@@ -26,34 +35,41 @@ class LearnParams:
     alpha0: float = 0.5    # step size at t = 1
     gamma: float = 0.5     # alpha_t = alpha0 / t^gamma
     epochs: int = 30
+    regret_scale_m: float = 2.0   # cost-sensitive margin min(1, regret / scale); 0: the 0/1 margin
 
 
-def loss_augmented_action(W: np.ndarray, F: np.ndarray, expert: int) -> int:
+def margins(demo: Demo, regret_scale_m: float = 0.0) -> np.ndarray:
+    """l_xa for every action: 0 for a*, else 1, or min(1, regret / scale)."""
+    if demo.regret is None or regret_scale_m <= 0:
+        margin = np.ones(len(demo.F))
+    else:
+        margin = np.minimum(1.0, np.asarray(demo.regret, float) / regret_scale_m)
+    margin[demo.expert] = 0.0
+    return margin
+
+
+def loss_augmented_action(W: np.ndarray, demo: Demo, regret_scale_m: float = 0.0) -> int:
     """a' = argmin_a [W^T F_a - l_xa] (eq. (20))."""
-    margin = np.ones(len(F))
-    margin[expert] = 0.0
-    return int(np.argmin(F @ W - margin))
+    return int(np.argmin(demo.F @ W - margins(demo, regret_scale_m)))
 
 
-def hinge_loss(W: np.ndarray, demo: Demo) -> float:
+def hinge_loss(W: np.ndarray, demo: Demo, regret_scale_m: float = 0.0) -> float:
     """W^T F_a* - min_a [W^T F_a - l_xa] (eq. (17)), >= 0; 0 when a* wins by the margin."""
     c = demo.F @ W
-    margin = np.ones(len(c))
-    margin[demo.expert] = 0.0
-    return float(c[demo.expert] - np.min(c - margin))
+    return float(c[demo.expert] - np.min(c - margins(demo, regret_scale_m)))
 
 
-def subgradient(W: np.ndarray, demo: Demo, lam: float) -> np.ndarray:
+def subgradient(W: np.ndarray, demo: Demo, lam: float, regret_scale_m: float = 0.0) -> np.ndarray:
     """dl/dW = lambda W + F_a* - F_a' (eq. (19))."""
-    a = loss_augmented_action(W, demo.F, demo.expert)
+    a = loss_augmented_action(W, demo, regret_scale_m)
     return lam * W + demo.F[demo.expert] - demo.F[a]
 
 
-def mean_loss(W: np.ndarray, demos, lam: float) -> float:
+def mean_loss(W: np.ndarray, demos, lam: float, regret_scale_m: float = 0.0) -> float:
     """The objective of eq. (18) averaged over the demonstrations."""
     if not demos:
         return 0.0
-    return 0.5 * lam * float(W @ W) + float(np.mean([hinge_loss(W, d) for d in demos]))
+    return 0.5 * lam * float(W @ W) + float(np.mean([hinge_loss(W, d, regret_scale_m) for d in demos]))
 
 
 def agreement(W: np.ndarray, demos) -> float:
@@ -61,6 +77,35 @@ def agreement(W: np.ndarray, demos) -> float:
     if not demos:
         return 0.0
     return float(np.mean([int(np.argmin(d.F @ W)) == d.expert for d in demos]))
+
+
+def mean_regret(W: np.ndarray, demos, cap_m: float = 10.0) -> float:
+    """Mean regret (m) of the policy's choice over the demonstrations that
+    carry regrets, each capped at cap_m (a stop short of the goal is inf)."""
+    r = [min(cap_m, float(d.regret[int(np.argmin(d.F @ W))])) for d in demos if d.regret is not None]
+    return float(np.mean(r)) if r else float("nan")
+
+
+def save_demos(path, demos) -> None:
+    """The labelled states as one .npz (for retraining without rollouts)."""
+    sizes = np.array([len(d.F) for d in demos], int)
+    regret = [d.regret if d.regret is not None else np.full(len(d.F), np.nan) for d in demos]
+    np.savez_compressed(path, F=np.concatenate([d.F for d in demos]), sizes=sizes,
+                        expert=np.array([d.expert for d in demos], int), regret=np.concatenate(regret))
+
+
+def load_demos(path) -> list:
+    try:
+        z = np.load(path)
+        F, sizes, expert, regret = z["F"], z["sizes"], z["expert"], z["regret"]
+    except (OSError, ValueError, KeyError) as exc:
+        raise ValueError(f"{path}: not a demonstrations file (F, sizes, expert, regret): {exc}") from None
+    if sizes.sum() != len(F) or len(regret) != len(F) or len(expert) != len(sizes) or \
+            np.any((expert < 0) | (expert >= np.maximum(sizes, 1))):
+        raise ValueError(f"{path}: its arrays do not fit together ({len(sizes)} states, {len(F)} actions)")
+    cut = np.cumsum(sizes)[:-1]
+    return [Demo(f, int(e), None if np.isnan(r).all() else r)
+            for f, e, r in zip(np.split(F, cut), expert, np.split(regret, cut))]
 
 
 def train_max_margin(demos, W0: np.ndarray, params: LearnParams, rng: np.random.Generator,
@@ -75,6 +120,6 @@ def train_max_margin(demos, W0: np.ndarray, params: LearnParams, rng: np.random.
     for _ in range(params.epochs):
         for i in rng.permutation(len(demos)):
             t += 1
-            W -= params.alpha0 / t ** params.gamma * subgradient(W, demos[i], params.lam)
-        curve.append(mean_loss(W, demos, params.lam))
+            W -= params.alpha0 / t ** params.gamma * subgradient(W, demos[i], params.lam, params.regret_scale_m)
+        curve.append(mean_loss(W, demos, params.lam, params.regret_scale_m))
     return W, curve, t

@@ -163,8 +163,8 @@ class DaggerHook:
             w = copy(a)
             w.end = to_world(a.end)
             world_actions.append(w)
-        label = self.expert.label(world_actions, to_world(follower.pose[:2]), step, follower.belief, final)
-        self.demos.append(Demo(record.F, label))
+        label, regret = self.expert.judge(world_actions, to_world(follower.pose[:2]), step, follower.belief, final)
+        self.demos.append(Demo(record.F, label, regret))
         return label if self.rng.random() < self.beta else None
 
 
