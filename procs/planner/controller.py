@@ -12,6 +12,12 @@ command is then checked against the LIDAR points over a short horizon
 (`sweep_clear`: the rectangular footprint's corners, not only the corridor
 ahead); a command that would touch is reduced to turning only, driving
 only, or standing still.
+
+`backout_command(pose, trail, obstacles, ...)` is the recovery from a
+chair the sweep check holds still (turned inside a door, every command
+touches a jamb): pure pursuit in reverse back along the positions it came
+through, else straight back, each command checked by the same sweep of the
+whole footprint, its rear included, grown by a smaller margin.
 """
 from dataclasses import dataclass
 
@@ -31,6 +37,8 @@ class ControlParams:
     front_m: float = 0.65            # body x of the chair's front edge
     rear_m: float = -0.45            # body x of the chair's rear edge
     body_margin_m: float = 0.02      # a LIDAR point this close to the footprint counts as contact
+    backout_margin_m: float = 0.01   # ... when backing out of a wedge: a chair turned inside a door can
+                                     # stand with a jamb within body_margin_m, where every command touches
     horizon_s: float = 0.6           # how far ahead a command is checked against the LIDAR points
     side_margin_m: float = 0.10      # extra corridor width each side (slows, never stops, the chair)
     creep_speed: float = 0.2         # m/s past obstacles in that margin only
@@ -144,14 +152,15 @@ class ObstacleMemory:
         return np.column_stack([c * dx + s * dy, -s * dx + c * dy])
 
 
-def sweep_clear(points_body: np.ndarray, v: float, omega: float, p: ControlParams, steps: int = 6) -> bool:
-    """No LIDAR point enters the footprint (grown by body_margin_m) while the
-    chair follows (v, omega) for horizon_s: catches the corners of a
-    rectangular chair turning by a door frame, which the corridor test ahead
-    cannot see."""
+def sweep_clear(points_body: np.ndarray, v: float, omega: float, p: ControlParams, steps: int = 6,
+                margin_m: float | None = None) -> bool:
+    """No LIDAR point enters the footprint (grown by margin_m, by default
+    body_margin_m) while the chair follows (v, omega) for horizon_s: catches
+    the corners of a rectangular chair turning by a door frame, which the
+    corridor test ahead cannot see."""
     if len(points_body) == 0:
         return True
-    m = p.body_margin_m
+    m = p.body_margin_m if margin_m is None else margin_m
     near = points_body[np.hypot(points_body[:, 0], points_body[:, 1]) < 1.5 + abs(v) * p.horizon_s]
     if len(near) == 0:
         return True
@@ -177,6 +186,39 @@ def safe_command(points_body: np.ndarray, v: float, omega: float, p: ControlPara
         if (cand[0] != 0.0 or cand[1] != 0.0) and sweep_clear(points_body, cand[0], cand[1], p):
             return cand[0], cand[1], cand != (v, omega)
     return 0.0, 0.0, True
+
+
+def backout_command(pose, trail: np.ndarray, points_body: np.ndarray, speed: float,
+                    p: ControlParams) -> tuple | None:
+    """(v <= 0, omega) backing the chair out the way it came, or None when no
+    such command clears the footprint's sweep.
+
+    trail (T, 2) holds the positions the chair drove through, oldest first.
+    The target is the point lookahead_m back along it from the chair's
+    closest point on it; the chair turns on the spot until its rear faces
+    the target (undoing the turn that wedged it), then reverses on the arc
+    through the target. If that touches, or the trail is used up, it
+    reverses straight. The sweep is that of the footprint grown by
+    backout_margin_m only (nav2's backup checks the bare footprint)."""
+    candidates = []
+    trail = np.asarray(trail, float).reshape(-1, 2)
+    if len(trail):
+        xy = np.asarray(pose[:2], float)
+        target, remaining = lookahead_point(xy, trail[::-1], p.lookahead_m)
+        dx, dy = target - xy
+        c, s = np.cos(pose[2]), np.sin(pose[2])
+        bx, by = c * dx + s * dy, -s * dx + c * dy
+        alpha = float(np.arctan2(-by, -bx))          # the target's bearing from the rear
+        if remaining > p.goal_tolerance_m and abs(alpha) > p.turn_in_place_rad:
+            candidates.append((0.0, float(np.clip(2.0 * alpha, -p.max_yaw_rate, p.max_yaw_rate))))
+        elif remaining > p.goal_tolerance_m:
+            curvature = 2.0 * by / max(bx * bx + by * by, 1e-6)
+            candidates.append((-speed, float(np.clip(-speed * curvature, -p.max_yaw_rate, p.max_yaw_rate))))
+    candidates.append((-speed, 0.0))
+    for v, omega in candidates:
+        if sweep_clear(points_body, v, omega, p, margin_m=p.backout_margin_m):
+            return v, omega
+    return None
 
 
 def _braking_speed(gap: float, p: ControlParams) -> float:

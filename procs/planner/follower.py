@@ -14,6 +14,13 @@ chosen:
 A behaviour's steps run in order: navigate/traverse end when the chosen
 action is stop, turn ends when the heading is reached, stop ends the
 behaviour (arrived).
+
+Recovery (move_base's recovery behaviours, nav2's backup): a chair the
+controller holds blocked for blocked_s backs out the way it came (the trail
+of positions it drove through) by backup_m and decides again; after
+max_recoveries back-outs in a row that did not free it the command fails.
+How long the chair was held still and how many back-outs it took are in
+`stalled_s` and `recoveries` and in every DecisionRecord.
 """
 import time
 from dataclasses import dataclass, field
@@ -23,7 +30,7 @@ import numpy as np
 from .actions import Action, ActionParams, action_set
 from .behaviour import Behaviour
 from .belief import Belief
-from .controller import ControlParams, ObstacleMemory, sweep_clear, track
+from .controller import ControlParams, ObstacleMemory, backout_command, sweep_clear, track
 from .features import ground
 from .geometry import distance_to_boundaries, points_in_polygons, truncate_path
 from .gridplan import PlanningGrid, distances_from, nearest_free_cell, planning_grid
@@ -48,9 +55,14 @@ class FollowerParams:
                                      # decision every 2 s swung the chair between frontiers of nearly
                                      # equal cost, turning in place, for minutes (po-01 seeds 0 and 3)
     max_time_s: float = 600.0        # give up after this long on one command
-    blocked_s: float = 1.5           # after being blocked this long, back up and decide again
-    backup_s: float = 1.5            # ... backing up for at most this long
+    blocked_s: float = 1.5           # after being blocked this long, back out and decide again
+    backup_m: float = 0.5            # ... backing out this far along the way the chair came
+    backup_s: float = 8.0            # ... for at most this long (turning its rear to that way included)
     backup_speed: float = 0.15       # m/s
+    max_recoveries: int = 4          # back-outs in a row that did not free the chair: the command fails
+    free_m: float = 1.0              # driven this far after a back-out, the chair is free again
+    trail_m: float = 3.0             # how much of the way the chair came is kept to back out along
+    trail_step_m: float = 0.05       # a position is added to the trail this far from the last one
     avoid_blocked_s: float = 30.0    # after backing up, leave out actions ending near the blocked one's end
     avoid_blocked_m: float = 0.5     # ... this near
     arrive_depth_m: float = 1.4      # known_map: stop this far inside the target (odometry drifts)
@@ -66,6 +78,8 @@ class DecisionRecord:
     F: np.ndarray | None
     decision_ms: float
     step: int
+    stalled_s: float = 0.0          # the follower's stalled_s and recoveries when it decided
+    recoveries: int = 0
 
 
 class Follower:
@@ -89,6 +103,7 @@ class Follower:
         self.obstacles = np.zeros((0, 2))
         self.memory = ObstacleMemory()
         self._far = {}              # scanner -> its latest scan's points beyond the memory's radius
+        self.trail = np.zeros((0, 2))   # positions driven through, oldest first (kept across commands)
         self.reset()
 
     # -- inputs ------------------------------------------------------------------
@@ -100,6 +115,12 @@ class Follower:
         self.last: DecisionRecord | None = None
         self.distance_m = 0.0
         self.started_s = self.decided_s = self.blocked_since_s = self.backup_until_s = None
+        self.backup_from = None     # where the back-out began
+        self.stalled_s = 0.0        # held still by the sweep check with a path to drive
+        self.recoveries = 0         # back-outs this command
+        self.recovery_streak = 0    # ... in a row, without the chair driving free_m in between
+        self.free_from_m = 0.0      # distance_m when the last back-out ended
+        self._tick_s = None
         self.turn_goal = None
         self.blocked_ends = []      # (end xy, until s): ends the chair could not reach
         self.v = 0.0
@@ -124,6 +145,10 @@ class Follower:
         if self.pose is not None and self.state == FOLLOWING:
             self.distance_m += float(np.hypot(x - self.pose[0], y - self.pose[1]))
         self.pose = np.array([x, y, yaw], float)
+        # Not while backing out: the trail is the way back, and what the chair backs over is cut off after.
+        if self.backup_until_s is None and (len(self.trail) == 0 or
+                                            np.hypot(*(self.trail[-1] - self.pose[:2])) >= self.params.trail_step_m):
+            self.trail = _last_metres(np.vstack([self.trail, self.pose[:2]]), self.params.trail_m)
 
     def set_obstacles(self, scanner: str, points_body: np.ndarray, now_s: float) -> None:
         """One scanner's latest scan (body frame). The obstacles are every
@@ -165,7 +190,7 @@ class Follower:
 
     def _choose(self, actions, step, chair_xy) -> tuple | None:
         """(index, costs, F) under this follower's method; None when exploring
-        finds nowhere left to go."""
+        finds nowhere left to go, or known_map no action into its target."""
         if self.method == "known_map":
             target = ground(self.belief.samples[0], step.target, chair_xy)
             if target is None:
@@ -175,6 +200,8 @@ class Follower:
                 return 0, np.zeros(len(actions)), None
             costs = np.array([a.length if a.region_id == target.id else np.inf for a in actions])
             costs[0] = np.inf
+            if not np.isfinite(costs).any():
+                return None     # the target's actions were left out where the chair was blocked (not: stop)
             return int(np.argmin(costs)), costs, None
         if self.method == "no_language" and not any(
                 ground(s, step.target, chair_xy) is not None for s in self.belief.samples):
@@ -225,7 +252,8 @@ class Follower:
             self._finish(FAILED, f"nothing left to explore, and no {step.target} seen")
             return None
         index, costs, F = choice
-        record = DecisionRecord(actions, costs, index, F, (time.perf_counter() - t0) * 1e3, self.step)
+        record = DecisionRecord(actions, costs, index, F, (time.perf_counter() - t0) * 1e3, self.step,
+                                self.stalled_s, self.recoveries)
         if self.on_decision is not None:
             override = self.on_decision(self, record)
             if override is not None:
@@ -253,6 +281,8 @@ class Follower:
 
     def control(self, now_s: float) -> tuple:
         """(v, omega) for this control tick."""
+        dt = now_s - self._tick_s if self._tick_s is not None else 0.0
+        self._tick_s = now_s
         if self.state != FOLLOWING or self.pose is None:
             self.v = 0.0
             return 0.0, 0.0
@@ -260,13 +290,7 @@ class Follower:
         if step is not None and step.action == "turn":
             return self._turn(step, now_s)
         if self.backup_until_s is not None:
-            v = -self.params.backup_speed
-            if now_s < self.backup_until_s and sweep_clear(self.obstacles, v, 0.0, self.control_params):
-                self.v = v
-                return v, 0.0
-            self.backup_until_s, self.v = None, 0.0
-            self.path = np.zeros((0, 2))          # decide again from where the chair is now
-            return 0.0, 0.0
+            return self._back_out(now_s)
         if len(self.path) == 0:
             self.v = 0.0
             return 0.0, 0.0
@@ -274,16 +298,50 @@ class Follower:
         if cmd.done:
             self.path = np.zeros((0, 2))
         if cmd.blocked:
+            if cmd.v == 0.0 and cmd.omega == 0.0:
+                self.stalled_s += dt
             self.blocked_since_s = self.blocked_since_s if self.blocked_since_s is not None else now_s
             if now_s - self.blocked_since_s > self.params.blocked_s:
-                self.blocked_since_s, self.backup_until_s = None, now_s + self.params.backup_s
-                if self.action is not None:
-                    self.blocked_ends.append((self.action.end.copy(), now_s + self.params.avoid_blocked_s))
+                self._start_back_out(now_s)
+                return 0.0, 0.0
         else:
             self.blocked_since_s = None
         self.v = cmd.v
         return cmd.v, cmd.omega
 
+    def _start_back_out(self, now_s: float) -> None:
+        """Back out, or fail when max_recoveries back-outs in a row left the
+        chair where it could not drive free_m."""
+        self.blocked_since_s, self.v = None, 0.0
+        if self.distance_m - self.free_from_m >= self.params.free_m:
+            self.recovery_streak = 0
+        if self.recovery_streak >= self.params.max_recoveries:
+            self._finish(FAILED, f"blocked: {self.recovery_streak} back-outs in a row did not free the chair "
+                                 f"(held still {self.stalled_s:.0f} s)")
+            return
+        self.recovery_streak += 1
+        self.recoveries += 1
+        self.backup_until_s, self.backup_from = now_s + self.params.backup_s, self.pose[:2].copy()
+        if self.action is not None:
+            self.blocked_ends.append((self.action.end.copy(), now_s + self.params.avoid_blocked_s))
+
+    def _back_out(self, now_s: float) -> tuple:
+        """(v, omega) backing out along the trail until backup_m from where
+        it began, backup_s, or nothing is clear; then the chair decides again
+        from where it is."""
+        cmd = None
+        if now_s < self.backup_until_s and np.hypot(*(self.pose[:2] - self.backup_from)) < self.params.backup_m:
+            cmd = backout_command(self.pose, self.trail, self.obstacles, self.params.backup_speed,
+                                  self.control_params)
+        if cmd is not None:
+            self.v = cmd[0]
+            return cmd
+        self.backup_until_s = self.backup_from = None
+        self.v, self.path, self.free_from_m = 0.0, np.zeros((0, 2)), self.distance_m
+        if len(self.trail):
+            # the part of the way the chair backed over now lies ahead of it
+            self.trail = self.trail[:int(np.argmin(np.hypot(*(self.trail - self.pose[:2]).T))) + 1]
+        return 0.0, 0.0
 
     def _turn(self, step, now_s: float) -> tuple:
         """(0, omega) turning in place to the step's heading. The goal heading
@@ -305,6 +363,14 @@ class Follower:
         self.turn_goal = self.blocked_since_s = None
         self._advance(now_s)
         return 0.0, 0.0
+
+
+def _last_metres(path: np.ndarray, metres: float) -> np.ndarray:
+    """The end of path (oldest first) that is at most metres long."""
+    if len(path) < 2:
+        return path
+    back = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path[::-1], axis=0), axis=1))])
+    return path[len(path) - int(np.searchsorted(back, metres, side="right")):]
 
 
 def _explore(actions) -> tuple | None:
