@@ -45,10 +45,11 @@ def _in_body(points, pose):
     return np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
 
 
-def _touches(points, pose):
-    """A point inside the bare footprint at pose."""
+def _touches(points, pose, margin=0.0):
+    """A point inside the footprint at pose (grown by margin)."""
     b = _in_body(points, pose)
-    return bool(((b[:, 0] > P.rear_m) & (b[:, 0] < P.front_m) & (np.abs(b[:, 1]) < P.half_width_m)).any())
+    return bool(((b[:, 0] > P.rear_m - margin) & (b[:, 0] < P.front_m + margin) &
+                 (np.abs(b[:, 1]) < P.half_width_m + margin)).any())
 
 
 def _step(pose, v, w):
@@ -161,23 +162,37 @@ def test_a_chair_within_the_body_margin_of_the_jambs_still_backs_out(world):
 
 
 def test_backing_out_never_reverses_into_what_is_behind_and_gives_up(world):
-    """Someone stands right behind the wedged chair: no back-out command is
-    clear, the chair does not move into them, and after max_recoveries
-    tries the command fails, saying so."""
+    """Someone stands 5 cm behind the wedged chair: it may creep back, never
+    closer to them than backout_margin_m, and after max_recoveries tries
+    the command fails, saying so."""
     walls = _wall_points(world)
     c, s = np.cos(WEDGED[2]), np.sin(WEDGED[2])
     behind_body = np.column_stack([np.full(15, P.rear_m - 0.05), np.linspace(-0.35, 0.35, 15)])
     person = WEDGED[:2] + behind_body @ np.array([[c, s], [-s, c]])
     scene = np.concatenate([walls, person])
-    body = _in_body(scene, WEDGED)
-    assert backout_command(WEDGED, np.zeros((0, 2)), body, 0.15, P) is None
+    assert not sweep_clear(_in_body(scene, WEDGED), -0.15, 0.0, P, margin_m=P.backout_margin_m)
     f = _wedged_follower(world, WEDGED, FollowerParams(max_recoveries=3))
-    assert backout_command(WEDGED, f.trail, body, 0.15, P) is None
     commands, poses = _run(f, scene, WEDGED.copy(), 60.0)
-    assert not any(_touches(scene, q) for q in poses)
-    assert np.all(commands[:, 1] >= 0)                      # never reversed
+    assert not any(_touches(walls, q) for q in poses)
+    assert not any(_touches(person, q, P.backout_margin_m) for q in poses)
     assert f.state == FAILED and f.recoveries == 3 and "blocked" in f.message, f.message
     assert f.stalled_s >= 3 * f.params.blocked_s
+
+
+def test_backing_out_towards_a_wall_slows_and_stops_short_of_it():
+    """Straight back towards a wall 0.3 m behind the rear: full speed while
+    its sweep is clear, then half and a quarter (a shorter sweep), then
+    nothing, between backout_margin_m and a full sweep from the wall."""
+    wall = np.column_stack([np.full(41, P.rear_m - 0.3), np.linspace(-1.0, 1.0, 41)])
+    pose, speeds = np.zeros(3), []
+    while (cmd := backout_command(pose, np.zeros((0, 2)), _in_body(wall, pose), 0.15, P)) is not None \
+            and len(speeds) < 400:
+        assert cmd[1] == 0.0
+        speeds.append(cmd[0])
+        pose = _step(pose, *cmd)
+    gap = pose[0] + P.rear_m - wall[0, 0]
+    assert speeds[0] == -0.15 and sorted(set(speeds)) == [-0.15, -0.075, -0.0375]
+    assert P.backout_margin_m < gap < 0.15 * P.horizon_s + P.backout_margin_m, gap
 
 
 def test_a_back_out_that_frees_the_chair_starts_the_count_again():

@@ -198,8 +198,11 @@ def backout_command(pose, trail: np.ndarray, points_body: np.ndarray, speed: flo
     closest point on it; the chair turns on the spot until its rear faces
     the target (undoing the turn that wedged it), then reverses on the arc
     through the target. If that touches, or the trail is used up, it
-    reverses straight. The sweep is that of the footprint grown by
-    backout_margin_m only (nav2's backup checks the bare footprint)."""
+    reverses straight. Each at half and a quarter of its speed if need be:
+    a slower command is checked over a shorter sweep (horizon_s at its
+    speed), so the chair can still creep where a jamb lies within a full
+    sweep; every tick checks again. The sweep is that of the footprint grown
+    by backout_margin_m only (nav2's backup checks the bare footprint)."""
     candidates = []
     trail = np.asarray(trail, float).reshape(-1, 2)
     if len(trail):
@@ -216,8 +219,9 @@ def backout_command(pose, trail: np.ndarray, points_body: np.ndarray, speed: flo
             candidates.append((-speed, float(np.clip(-speed * curvature, -p.max_yaw_rate, p.max_yaw_rate))))
     candidates.append((-speed, 0.0))
     for v, omega in candidates:
-        if sweep_clear(points_body, v, omega, p, margin_m=p.backout_margin_m):
-            return v, omega
+        for scale in (1.0, 0.5, 0.25):
+            if sweep_clear(points_body, scale * v, scale * omega, p, margin_m=p.backout_margin_m):
+                return scale * v, scale * omega
     return None
 
 
