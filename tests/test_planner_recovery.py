@@ -14,7 +14,7 @@ from sim.world import load_world
 
 P = ControlParams.from_chair_spec(load_chair_spec())
 DT = 0.05
-# Every forward or turning command the controller could give (its own are among them).
+# A fan of forward and turning commands, from creeping to full speed.
 FORWARD_AND_TURNS = [(v, w) for v in (0.0, 0.1, 0.3, 1.0) for w in (-1.0, -0.5, -0.2, 0.0, 0.2, 0.5, 1.0)
                      if (v, w) != (0.0, 0.0)]
 
