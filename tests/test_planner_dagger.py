@@ -92,6 +92,18 @@ def test_expert_prefers_progress_to_a_short_step_back():
     assert 1.5 + back < 6.0 + into                     # the bare criterion would step back
     assert expert.label(actions, chair, step, None, final=True) == 2
     assert Expert(world, direction, min_progress_m=np.inf).label(actions, chair, step, None, final=True) == 1
+    # Regrets: stopping short fails; the ruled-out step back pays the
+    # progress it does not make (its total alone is the lower); without the
+    # rule, the step in costs the difference of the two totals.
+    label, regret = expert.judge(actions, chair, step, None, final=True)
+    assert label == 2 and regret[2] == 0.0 and np.isinf(regret[0]) and regret[1] == expert.min_progress_m
+    _, regret = Expert(world, direction, min_progress_m=np.inf).judge(actions, chair, step, None, final=True)
+    assert np.isinf(regret[0]) and regret[1] == 0.0
+    assert regret[2] == pytest.approx(6.0 + into - 1.5 - back)
+    # Once arrived, stop costs nothing and moving costs its way out and back.
+    deep = np.array([21.0, 3.8])
+    label, regret = expert.judge(actions, deep, step, None, final=True)
+    assert label == 0 and regret[0] == 0.0 and (regret[1:] > 0).all()
 
 
 def test_expert_cost_to_go_leads_where_it_counts_as_arrived():
@@ -105,3 +117,32 @@ def test_expert_cost_to_go_leads_where_it_counts_as_arrived():
     assert world.region_by_id("kitchen_1").contains(*door) and not e.arrived(door)
     assert e.cost_to_go(door)[0] == pytest.approx(e.inset - 0.2, abs=0.15)
     assert e.arrived(deep) and e.cost_to_go(deep)[0] == 0.0
+
+
+def test_expert_sees_a_belief_grounded_to_the_wrong_room():
+    """"go through the hallway to the office next to the kitchen", said in
+    office_1: a belief whose step names office_1 (observed) misleads; one
+    naming office_3, or a hypothesis anywhere, does not."""
+    from procs.planner.behaviour import behaviour_from_strings
+    from procs.planner.belief import Belief, Sample, box, make_region
+    world = load_world("paper_office")
+    direction = next(d for d in load_directions([CORPUS_DIR / "paper_office.yaml"]) if d.id == "po-16")
+    expert = Expert(world, direction)
+    step = behaviour_from_strings(["navigate(r5)"]).steps[0]
+    start_office = make_region(5, "office", box(0.2, 2.6, 3.8, 7.2))
+    office_3 = make_region(5, "office", box(16.5, 2.8, 19.5, 7.0))
+    guess = make_region(5, "office", box(0.2, 2.6, 3.8, 7.2), observed=False)
+    def belief(*regions_and_weights):
+        samples = [Sample(w, {5: r}, [], i, {}) for i, (r, w) in enumerate(regions_and_weights)]
+        return Belief(samples, np.zeros(0, int), np.zeros((0, 2)), -1, 0)
+    same = lambda xy: np.asarray(xy, float)
+    chair = np.array([2.0, 1.2])
+    assert expert.misled(belief((start_office, 1.0)), step, chair, same, final=True) == 1.0
+    assert expert.misled(belief((office_3, 1.0)), step, chair, same, final=True) == 0.0
+    assert expert.misled(belief((guess, 1.0)), step, chair, same, final=True) == 0.0
+    assert expert.misled(belief((start_office, 0.3), (office_3, 0.7)), step, chair, same,
+                         final=True) == pytest.approx(0.3)
+    # The odometry frame is moved into the world before judging.
+    shifted = make_region(5, "office", box(10.5, 2.8, 13.5, 7.0))
+    assert expert.misled(belief((shifted, 1.0)), step, chair, lambda xy: np.asarray(xy) + [6.0, 0.0],
+                         final=True) == 0.0

@@ -10,8 +10,8 @@ from procs.planner.behaviour import behaviour_from_msg, behaviour_from_strings, 
 from procs.planner.belief import Belief, Region, Sample, belief_from_msg, belief_to_msg, box
 from procs.planner.features import D, FEATURE_NAMES, action_features, belief_moments
 from procs.planner.gridplan import distances_from, nearest_free_cell, planning_grid
-from procs.planner.learning import (Demo, LearnParams, agreement, hinge_loss, loss_augmented_action,
-                                    mean_loss, subgradient, train_max_margin)
+from procs.planner.learning import (Demo, LearnParams, agreement, hinge_loss, load_demos, loss_augmented_action,
+                                    margins, mean_loss, mean_regret, save_demos, subgradient, train_max_margin)
 from procs.planner.policy import BeliefPolicy
 from procs.planner.scenes import hypothesis_belief
 from procs.planner.truemap import true_grid_msg
@@ -154,6 +154,60 @@ def test_subgradient_matches_loss_and_learning_recovers_expert():
     assert agreement(W_fit, demos) >= 0.9
     W_again, _, _ = train_max_margin(demos, np.zeros(3 * D), params, np.random.default_rng(0))
     assert np.array_equal(W_fit, W_again)                    # deterministic under a seed
+
+
+def twin_demos(rng, n=200):
+    """States like the chair's between two places 1.5 m apart on the way:
+    two actions with the same features, the expert taking either (0.1 m
+    apart on the true map), and bad actions (a wrong turn, 8 m worse)."""
+    demos = []
+    for _ in range(n):
+        good = rng.normal(size=3 * D)
+        bad = rng.normal(size=(3, 3 * D))
+        bad[:, 0] = good[0] + 2.0            # longer: the feature that tells them apart
+        F = np.vstack([good, good, bad])
+        expert = int(rng.integers(2))
+        regret = np.array([0.1, 0.1, 8.0, 8.0, 8.0])
+        regret[expert] = 0.0
+        demos.append(Demo(F, expert, regret))
+    return demos
+
+
+def test_cost_sensitive_margin_spares_near_equal_actions():
+    d = Demo(np.zeros((4, 3 * D)), 1, np.array([np.inf, 0.0, 0.4, 7.0]))
+    assert np.array_equal(margins(d), [1, 0, 1, 1])                 # the paper's 0/1 margin
+    assert np.allclose(margins(d, 2.0), [1, 0, 0.2, 1])
+    assert np.array_equal(margins(Demo(d.F, 1), 2.0), [1, 0, 1, 1])  # no regrets: 0/1
+    # With the 0/1 margin no W can separate the expert's action from its
+    # twin: every state costs at least 1, whatever it learns. The
+    # cost-sensitive margin asks only for the 0.1 m it costs.
+    demos = twin_demos(np.random.default_rng(5))
+    for scale, floor in ((0.0, 1.0), (2.0, 0.05)):
+        params = LearnParams(lam=1e-4, epochs=20, regret_scale_m=scale)
+        W, curve, _ = train_max_margin(demos, np.zeros(3 * D), params, np.random.default_rng(0))
+        assert curve[-1] >= floor - 1e-9
+        if scale:
+            assert curve[-1] < 2 * floor                      # the bad actions are ranked below
+            assert mean_regret(W, demos) <= 0.1
+
+
+def test_demos_round_trip_and_bad_files(tmp_path):
+    rng = np.random.default_rng(1)
+    demos = twin_demos(rng, n=5) + [Demo(rng.normal(size=(3, 3 * D)), 2)]
+    save_demos(tmp_path / "d.npz", demos)
+    back = load_demos(tmp_path / "d.npz")
+    assert len(back) == 6 and back[-1].regret is None
+    for a, b in zip(demos, back):
+        assert np.array_equal(a.F, b.F) and a.expert == b.expert
+    assert all(np.array_equal(a.regret, b.regret) for a, b in zip(demos[:5], back[:5]))
+    (tmp_path / "junk.npz").write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="junk.npz"):
+        load_demos(tmp_path / "junk.npz")
+    z = dict(np.load(tmp_path / "d.npz"))
+    z["expert"][0] = 99
+    np.savez(tmp_path / "bad.npz", **z)
+    with pytest.raises(ValueError, match="bad.npz.*do not fit"):
+        load_demos(tmp_path / "bad.npz")
 
 
 def test_policy_weights_round_trip_and_bad_files(tmp_path):

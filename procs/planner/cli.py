@@ -97,7 +97,7 @@ def run(args) -> int:
     (out.with_name("training.json")).write_text(json.dumps(policy.meta, indent=1) + "\n")
     for h in history:
         print(f"iteration {h.iteration}: beta {h.beta:.2f}, rollout success {h.success_rate:.2f}, "
-              f"states {h.states} (+{h.new_states}), objective {h.objective:.4f}, agreement {h.agreement:.3f}, "
+              f"states {h.states} (+{h.new_states}, {h.misled_states} misled not labelled), objective {h.objective:.4f}, agreement {h.agreement:.3f}, "
               f"regret {h.regret_m:.2f} m")
     print(f"wrote {out}, {out.with_name('learning_curve.png')}, {out.with_name('training.json')}")
     return 0

@@ -42,6 +42,7 @@ class IterationStats:
     episodes: int
     success_rate: float
     new_states: int
+    misled_states: int         # visited but not labelled: the belief grounded the step wrongly (Expert.misled)
     states: int
     objective: float           # eq. (18) on the aggregate, after retraining
     agreement: float           # share of aggregate states where policy = expert
@@ -79,7 +80,7 @@ def dagger(directions, worlds: dict, params: DaggerParams, seed: int, run_episod
     demos, history = list(demos), []
     if demos and not params.iterations:
         W, curve, t = train_max_margin(demos, W, params.learn, rng, t)
-        history.append(_stats(0, 0.0, 0, 0.0, 0, demos, W, params.learn, curve))
+        history.append(_stats(0, 0.0, 0, 0.0, 0, 0, demos, W, params.learn, curve))
     episode = partial(_episode, run_episode, episode_kw)
     for it in range(params.iterations):
         beta = params.beta0 * params.decay ** it
@@ -98,7 +99,7 @@ def dagger(directions, worlds: dict, params: DaggerParams, seed: int, run_episod
         successes = sum(r["success"] for r in runs)
         W, curve, t = train_max_margin(demos, W, params.learn, rng, t)
         history.append(_stats(it + 1, beta, len(directions), successes / max(len(directions), 1),
-                              len(new), demos, W, params.learn, curve))
+                              len(new), sum(r.get("misled_states", 0) for r in runs), demos, W, params.learn, curve))
         if after_iteration is not None:
             after_iteration(history[-1], demos)
     meta = {"seed": seed, "dagger": {k: v for k, v in asdict(params).items() if k != "learn"},
@@ -107,8 +108,8 @@ def dagger(directions, worlds: dict, params: DaggerParams, seed: int, run_episod
     return BeliefPolicy(W, params.K, meta=meta), history, demos
 
 
-def _stats(iteration, beta, episodes, success_rate, new, demos, W, learn: LearnParams, curve) -> IterationStats:
-    return IterationStats(iteration, beta, episodes, success_rate, new, len(demos),
+def _stats(iteration, beta, episodes, success_rate, new, misled, demos, W, learn: LearnParams, curve) -> IterationStats:
+    return IterationStats(iteration, beta, episodes, success_rate, new, misled, len(demos),
                           mean_loss(W, demos, learn.lam, learn.regret_scale_m), agreement(W, demos),
                           mean_regret(W, demos), curve)
 

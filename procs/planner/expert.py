@@ -100,14 +100,44 @@ class Expert:
         """Index of the expert's action among actions (actions[0] is stop)."""
         return self.judge(actions, chair_xy, step, belief, final)[0]
 
+    def misled(self, belief: Belief, step, chair_xy_local, to_world, final: bool) -> float:
+        """Weight of the map samples whose landmark for this step is an
+        observed region that is not the expert's target (its centre, in the
+        world, more than 1 m outside the target region): the direction was
+        grounded to the wrong place ("the office next to the kitchen" to the
+        office it was said in). No policy over such a belief can follow the
+        expert, whose true-map action then drives away from the landmark."""
+        if step.target is None or belief is None:
+            return 0.0
+        sample_types = [r.type for r in (ground(s, step.target, chair_xy_local) for s in belief.samples) if r]
+        step_type = step.target.type or next(iter(sample_types), None)
+        target = self.target_region(step_type, final)
+        if target is None:
+            kind, gid = next(iter(self.direction.goal.items()))
+            if kind != "region":
+                return 0.0
+            target = gid
+        region = self.world.region_by_id(target)
+        wrong = 0.0
+        for s, p in zip(belief.samples, belief.weights):
+            r = ground(s, step.target, chair_xy_local)
+            if r is not None and r.observed:
+                x, y = to_world(r.center)
+                if not region.contains(x, y) and distance_to_boundary((x, y), region.polygon) > 1.0:
+                    wrong += p
+        return wrong / max(float(np.sum(belief.weights)), 1e-12)
+
     def judge(self, actions, chair_xy, step, belief: Belief, final: bool) -> tuple:
         """(the expert's action, every action's regret in m).
 
         An action's true cost is its length plus the true cost-to-go from its
         end; stop costs 0 once arrived and is infinite before (it fails the
         direction). The regret is how much more than the expert's action an
-        action costs: inf for stop before arrival and for the actions the
-        expert rules out because they make no progress."""
+        action costs: inf for stop before arrival (it fails). An action the
+        expert rules out for making no progress also pays min_progress_m on
+        top: by its myopic total it can even look better than the expert's
+        (the step back at the door), yet following such steps rocks the
+        chair in place."""
         step_type = None
         if step.target is not None:
             step_type = step.target.type
@@ -125,7 +155,8 @@ class Expert:
             total[0] = 0.0
             return 0, total - total[0]
         nearer = ctg <= self.cost_to_go(chair_xy, target)[0] - self.min_progress_m
-        if nearer.any():
-            total[np.array(moving)[~nearer]] = np.inf
-        best = int(np.argmin(total))
-        return best, np.maximum(total - total[best], 0.0)
+        ruled_out = np.array(moving)[~nearer] if nearer.any() else np.array([], int)
+        best = int(np.argmin(np.where(np.isin(np.arange(len(actions)), ruled_out), np.inf, total)))
+        regret = np.maximum(total - total[best], 0.0)
+        regret[ruled_out] += self.min_progress_m
+        return best, regret

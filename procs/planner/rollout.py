@@ -130,9 +130,14 @@ class EpisodeLog:
         self.truth.append((m.utime, x, y, yaw_of(m.orientation)))
 
 
+MISLED_SHARE = 0.5     # states where more of the belief grounds the step wrongly are not labelled
+
+
 class DaggerHook:
     """on_decision hook: label each state with the expert's action, execute
-    the expert's action with probability beta.
+    the expert's action with probability beta. A state whose belief grounds
+    the step to the wrong observed region (Expert.misled) is acted on but
+    not labelled: its label would teach the policy to leave its landmark.
 
     The expert knows the true map and the chair's true pose (true_pose(),
     the simulator's): action ends are moved from the drifting odometry frame
@@ -142,6 +147,7 @@ class DaggerHook:
         self.expert, self.frame, self.beta, self.rng = expert, frame, beta, rng
         self.true_pose = true_pose
         self.demos: list = []
+        self.misled = 0        # states not labelled: the belief's landmark is the wrong region
 
     def _to_world(self, follower):
         if self.true_pose is None:
@@ -164,7 +170,10 @@ class DaggerHook:
             w.end = to_world(a.end)
             world_actions.append(w)
         label, regret = self.expert.judge(world_actions, to_world(follower.pose[:2]), step, follower.belief, final)
-        self.demos.append(Demo(record.F, label, regret))
+        if self.expert.misled(follower.belief, step, follower.pose[:2], to_world, final) > MISLED_SHARE:
+            self.misled += 1
+        else:
+            self.demos.append(Demo(record.F, label, regret))
         return label if self.rng.random() < self.beta else None
 
 
@@ -275,5 +284,5 @@ def episode_result(world, direction, method, seed, truth, follower, command_id, 
            "collisions": collisions, "decisions": int(follower.decisions),
            "outcome": follower.message or ("following" if follower.state == FOLLOWING else "")}
     if hook is not None:
-        run["demos"] = hook.demos
+        run["demos"], run["misled_states"] = hook.demos, hook.misled
     return run
