@@ -1,7 +1,8 @@
 """The true floor plan as an occupancy grid, and shortest paths on it.
 
 Free space is the union of the regions minus everything within `clearance`
-of a wall centre line or a landmark footprint; with the default clearance
+of a wall centre line, or within clearance less half a wall of a landmark
+footprint (a wall's face is half a wall off its line); with the default clearance
 (the chair's half width plus half a wall) a cell is free exactly when the
 chair's centre can stand there without touching a wall sideways. Paths are
 Dijkstra on the 8-connected free cells, then pulled taut by line-of-sight
@@ -31,7 +32,8 @@ class FloorGrid:
     resolution: float       # m per cell
     free: np.ndarray        # (H, W) bool, row = y index, column = x index
     inside: np.ndarray      # (H, W) bool, within some region
-    dist: np.ndarray        # (H, W) m from each cell centre to the nearest wall line, landmark or outside
+    dist: np.ndarray        # (H, W) m from each cell centre to the nearest wall line or outside, or to a
+                            # landmark's footprint plus half a wall (so both faces are at half a wall)
 
     def distance_at(self, pts: np.ndarray) -> np.ndarray:
         """dist bilinearly interpolated at (N, 2) world points (0 off the grid)."""
@@ -116,14 +118,26 @@ def build_grid(world, clearance: float | None = None, resolution: float = DEFAUL
     for a, b in world.wall_segments():
         n = int(np.ceil(np.linalg.norm(b - a) / (0.5 * resolution))) + 1
         mark(np.linspace(a, b, n))
+    blocked |= ~inside
+    walls = blocked.copy()
+    blocked[:] = False
     for lm in world.landmarks:
         corners = landmark_corners(lm)
         win, pts = window(corners.min(0), corners.max(0))
         blocked[win] |= geo.points_in_polygon(pts, corners).reshape(blocked[win].shape)
         for a, b in geo.edges(corners):
             mark(np.linspace(a, b, int(np.ceil(np.linalg.norm(b - a) / (0.5 * resolution))) + 1))
-    blocked |= ~inside
-    dist = ndimage.distance_transform_edt(~blocked) * resolution
+    # Distances are to wall centre lines, whose faces stand half a wall off
+    # them; a landmark's footprint is its face. So a landmark's distance
+    # counts half a wall more, and "half a wall from the nearest thing" is
+    # touching either: measured to the footprint itself, the kinematic chair
+    # was stopped 5 cm short of a desk that the LIDAR (and the planner's
+    # 2 cm margin) let it approach, and pushed against nothing for minutes.
+    dist = ndimage.distance_transform_edt(~walls) * resolution
+    if blocked.any():
+        to_landmark = np.where(blocked, 0.0, ndimage.distance_transform_edt(~blocked) * resolution
+                               + 0.5 * world.wall_thickness)
+        dist = np.minimum(dist, to_landmark)
     grid = FloorGrid(lo, resolution, (dist > clearance) & inside, inside, dist)
     world._cache[key] = grid
     return grid

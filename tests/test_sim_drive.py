@@ -73,6 +73,22 @@ def test_a_wall_stops_the_chair(fidelity):
     assert sim.counts["collisions"] >= 1
 
 
+@pytest.mark.parametrize("fidelity", ["fast", "kinematic"])
+def test_a_landmark_stops_the_chair_at_its_face(fidelity):
+    """office_1's desk spans y 6.25 to 6.95; the chair drives at it. It
+    stops where its front meets the desk, as the LIDAR sees it, not short of
+    it (the kinematic chair kept 5 cm off landmarks, where the planner's
+    2 cm sweep margin let it drive, and stood pushing for minutes)."""
+    with Composition() as comp:
+        sim = add_simulated_chair(comp, "paper_office", fidelity=fidelity, start_pose=[3.2, 4.8, math.pi / 2])
+        probe = comp.bus("probe")
+        drive(comp, probe, 0.5, 0.0, 5.0)
+        end = sim.true_pose()
+    front = 0.10 + 1.10 / 2
+    assert 6.25 - front - 0.02 <= end[1] <= 6.25 - front + 0.01
+    assert sim.counts["collisions"] >= 1
+
+
 def test_motor_controller_watchdog_stops_the_wheels():
     """The test plays the driver on CAN: setpoints for 1 s, then silence."""
     channel = "watchdog-test"
