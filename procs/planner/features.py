@@ -11,6 +11,10 @@ region) in one map sample S_i (paper, after eq. (15); Duvallet et al. 2013):
 - their relation: distance to the landmark at the action's start and end,
   the difference, whether the path enters it, whether and how deep inside
   it ends; for stop, whether and how deep the chair is inside, how far it is;
+  the end distance, its change and the depth again counting only samples
+  where the landmark is observed (`obs_*`): a room the chair has seen is
+  where to go, a hypothesis only where to look, and a linear cost over
+  their mixture cannot weigh the two apart;
 - the behaviour's constraint, e.g. `r3(down(r1))`: the share of the path
   inside the constraint's landmark r1 and the change of distance to it.
 
@@ -31,6 +35,7 @@ FEATURE_NAMES = (
     "present", "observed", "area",
     "d_start", "d_end", "d_delta", "enters", "end_inside", "end_depth",
     "stop_inside", "stop_depth", "stop_dist", "stop_absent",
+    "obs_d_end", "obs_d_delta", "obs_end_depth",
     "c_present", "c_inside_frac", "c_delta",
 )
 D = len(FEATURE_NAMES)
@@ -156,6 +161,10 @@ def action_features(actions, belief: Belief, step: Step, behaviour: Behaviour, c
     phi[:, :, col["stop_depth"]] = is_stop[:, None] * np.minimum(depth[1:], DEPTH_CAP_M)
     phi[:, :, col["stop_dist"]] = is_stop[:, None] * d0[None, :]
     phi[:, :, col["stop_absent"]] = is_stop[:, None] * (1.0 - present)
+    seen = goal.observed[None, :]
+    phi[:, :, col["obs_d_end"]] = seen * phi[:, :, col["d_end"]]
+    phi[:, :, col["obs_d_delta"]] = seen * phi[:, :, col["d_delta"]]
+    phi[:, :, col["obs_end_depth"]] = seen * phi[:, :, col["end_depth"]]
 
     if constraints:
         lm = tables[1]
