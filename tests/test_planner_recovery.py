@@ -118,6 +118,19 @@ def test_a_chair_turned_inside_the_door_backs_out_and_drives_on(world):
     assert f.state == ARRIVED and world.region_by_id("lab_1").contains(*poses[-1][:2]), poses[-1]
 
 
+def _back_out_into_the_hallway(walls, pose, trail):
+    """Follow backout_command for up to 20 s: every command reverses or
+    turns, none touches, and the chair ends through the door, in the hallway."""
+    t = 0.0
+    while pose[1] < 0.6 and t < 20.0:
+        cmd = backout_command(pose, trail, _in_body(walls, pose), 0.15, P)
+        assert cmd is not None and cmd[0] <= 0
+        pose = _step(pose, *cmd)
+        assert not _touches(walls, pose)
+        t += DT
+    assert pose[1] >= 0.6
+
+
 def test_backing_out_retraces_the_way_in_where_straight_back_is_blocked(world):
     """The chair came south through the door and turned 43 degrees left on
     the spot until the sweep stopped it: straight back would swing its rear
@@ -130,14 +143,7 @@ def test_backing_out_retraces_the_way_in_where_straight_back_is_blocked(world):
     assert not sweep_clear(_in_body(walls, pose), -0.15, 0.0, P, margin_m=P.backout_margin_m)
     first = backout_command(pose, trail, _in_body(walls, pose), 0.15, P)
     assert first[0] == 0.0 and first[1] < 0                 # turning back right, as it had turned left
-    t = 0.0
-    while pose[1] < 0.6 and t < 20.0:
-        cmd = backout_command(pose, trail, _in_body(walls, pose), 0.15, P)
-        assert cmd is not None and cmd[0] <= 0
-        pose = _step(pose, *cmd)
-        assert not _touches(walls, pose)
-        t += DT
-    assert pose[1] >= 0.6                                   # through the door, in the hallway
+    _back_out_into_the_hallway(walls, pose, trail)
 
 
 def test_a_chair_within_the_body_margin_of_the_jambs_still_backs_out(world):
@@ -151,14 +157,7 @@ def test_a_chair_within_the_body_margin_of_the_jambs_still_backs_out(world):
     body = _in_body(walls, pose)
     assert not _touches(walls, pose)
     assert not any(sweep_clear(body, v, w, P) for v, w in FORWARD_AND_TURNS + [(-0.15, 0.0)])
-    t = 0.0
-    while pose[1] < 0.6 and t < 20.0:
-        cmd = backout_command(pose, trail, _in_body(walls, pose), 0.15, P)
-        assert cmd is not None and cmd[0] <= 0
-        pose = _step(pose, *cmd)
-        assert not _touches(walls, pose)
-        t += DT
-    assert pose[1] >= 0.6
+    _back_out_into_the_hallway(walls, pose, trail)
 
 
 def test_backing_out_never_reverses_into_what_is_behind_and_gives_up(world):
