@@ -86,6 +86,16 @@ def landmark_corners(lm) -> np.ndarray:
     return lm.at + local @ np.array([[c, s], [-s, c]])
 
 
+def box_signed_distance(pts: np.ndarray, lm) -> np.ndarray:
+    """Signed distance (m) of points (..., 2) to a landmark's footprint box:
+    positive outside, negative inside."""
+    c, s = np.cos(lm.yaw), np.sin(lm.yaw)
+    d = pts - lm.at
+    q = np.abs(np.stack([d[..., 0] * c + d[..., 1] * s, -d[..., 0] * s + d[..., 1] * c], axis=-1)) \
+        - 0.5 * np.asarray(lm.size[:2], float)
+    return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(-1), 0.0)
+
+
 def build_grid(world, clearance: float | None = None, resolution: float = DEFAULT_RESOLUTION) -> FloorGrid:
     """Rasterise the plan (cached on the world per clearance and resolution)."""
     clearance = default_clearance(world) if clearance is None else float(clearance)
@@ -119,25 +129,19 @@ def build_grid(world, clearance: float | None = None, resolution: float = DEFAUL
         n = int(np.ceil(np.linalg.norm(b - a) / (0.5 * resolution))) + 1
         mark(np.linspace(a, b, n))
     blocked |= ~inside
-    walls = blocked.copy()
-    blocked[:] = False
-    for lm in world.landmarks:
-        corners = landmark_corners(lm)
-        win, pts = window(corners.min(0), corners.max(0))
-        blocked[win] |= geo.points_in_polygon(pts, corners).reshape(blocked[win].shape)
-        for a, b in geo.edges(corners):
-            mark(np.linspace(a, b, int(np.ceil(np.linalg.norm(b - a) / (0.5 * resolution))) + 1))
-    # Distances are to wall centre lines, whose faces stand half a wall off
-    # them; a landmark's footprint is its face. So a landmark's distance
-    # counts half a wall more, and "half a wall from the nearest thing" is
-    # touching either: measured to the footprint itself, the kinematic chair
-    # was stopped 5 cm short of a desk that the LIDAR (and the planner's
-    # 2 cm margin) let it approach, and pushed against nothing for minutes.
-    dist = ndimage.distance_transform_edt(~walls) * resolution
-    if blocked.any():
-        to_landmark = np.where(blocked, 0.0, ndimage.distance_transform_edt(~blocked) * resolution
-                               + 0.5 * world.wall_thickness)
-        dist = np.minimum(dist, to_landmark)
+    dist = ndimage.distance_transform_edt(~blocked) * resolution
+    if world.landmarks:
+        # Distances are to wall centre lines, whose faces stand half a wall
+        # off them; a landmark's footprint is its face. So a landmark counts
+        # its exact signed distance plus half a wall, and "half a wall from
+        # the nearest thing" is touching either. (Measured to the footprint
+        # like a wall line, the kinematic chair was held 5 cm short of a desk
+        # that the LIDAR and the planner's 2 cm margin let it approach, and
+        # pushed against nothing for minutes.) The exact distance keeps the
+        # field 1-Lipschitz, which the kinematic chair's bounded checks rely on.
+        cells = lo + resolution * np.stack(np.meshgrid(np.arange(W), np.arange(H)), axis=-1)
+        to_landmark = np.min([box_signed_distance(cells, lm) for lm in world.landmarks], axis=0)
+        dist = np.minimum(dist, np.maximum(to_landmark + 0.5 * world.wall_thickness, 0.0))
     grid = FloorGrid(lo, resolution, (dist > clearance) & inside, inside, dist)
     world._cache[key] = grid
     return grid
