@@ -38,7 +38,8 @@ def add_arguments(parser):
                    help="cost-sensitive margin min(1, regret / M) (learning.py); 0: the paper's 0/1 margin "
                         "(default %(default)s)")
     t.add_argument("--save-demos", metavar="FILE.npz",
-                   help="also write the aggregate of labelled states after each iteration (retrain from it with --demos)")
+                   help="also write the aggregate of labelled states after each iteration "
+                        "(retrain from it with --demos)")
     t.add_argument("--demos", nargs="+", metavar="FILE.npz", default=[],
                    help="start the aggregate with these saved states; with --iterations 0, train on them alone")
     t.add_argument("--max-time", type=float, default=240.0, metavar="S",
@@ -97,7 +98,7 @@ def run(args) -> int:
     (out.with_name("training.json")).write_text(json.dumps(policy.meta, indent=1) + "\n")
     for h in history:
         print(f"iteration {h.iteration}: beta {h.beta:.2f}, rollout success {h.success_rate:.2f}, "
-              f"states {h.states} (+{h.new_states}, {h.misled_states} misled not labelled), objective {h.objective:.4f}, agreement {h.agreement:.3f}, "
-              f"regret {h.regret_m:.2f} m")
+              f"states {h.states} (+{h.new_states}, {h.misled_states} misled not labelled), "
+              f"objective {h.objective:.4f}, agreement {h.agreement:.3f}, regret {h.regret_m:.2f} m")
     print(f"wrote {out}, {out.with_name('learning_curve.png')}, {out.with_name('training.json')}")
     return 0

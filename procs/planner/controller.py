@@ -77,6 +77,13 @@ def lidar_points(ranges, rad0: float, radstep: float, mount, max_range: float = 
     return np.stack([mx + r[ok] * np.cos(a), my + r[ok] * np.sin(a)], axis=1)
 
 
+def to_body(pose, x, y) -> tuple:
+    """Local-frame x, y (scalars or arrays) in the body frame at pose (x, y, yaw)."""
+    dx, dy = x - pose[0], y - pose[1]
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    return c * dx + s * dy, -s * dx + c * dy
+
+
 def lookahead_point(xy, path: np.ndarray, lookahead_m: float) -> tuple:
     """(point lookahead_m along path past the closest point, distance left to the end)."""
     if len(path) == 1:
@@ -147,9 +154,7 @@ class ObstacleMemory:
 
     def body_points(self, pose) -> np.ndarray:
         """(M, 2) the remembered points in the body frame at pose."""
-        dx, dy = self.xy[:, 0] - pose[0], self.xy[:, 1] - pose[1]
-        c, s = np.cos(pose[2]), np.sin(pose[2])
-        return np.column_stack([c * dx + s * dy, -s * dx + c * dy])
+        return np.column_stack(to_body(pose, self.xy[:, 0], self.xy[:, 1]))
 
 
 def sweep_clear(points_body: np.ndarray, v: float, omega: float, p: ControlParams, steps: int = 6,
@@ -208,9 +213,7 @@ def backout_command(pose, trail: np.ndarray, points_body: np.ndarray, speed: flo
     if len(trail):
         xy = np.asarray(pose[:2], float)
         target, remaining = lookahead_point(xy, trail[::-1], p.lookahead_m)
-        dx, dy = target - xy
-        c, s = np.cos(pose[2]), np.sin(pose[2])
-        bx, by = c * dx + s * dy, -s * dx + c * dy
+        bx, by = to_body(pose, *target)
         alpha = float(np.arctan2(-by, -bx))          # the target's bearing from the rear
         if remaining > p.goal_tolerance_m and abs(alpha) > p.turn_in_place_rad:
             candidates.append((0.0, float(np.clip(2.0 * alpha, -p.max_yaw_rate, p.max_yaw_rate))))
@@ -241,9 +244,7 @@ def track(pose, path: np.ndarray, obstacles_body: np.ndarray, v_prev: float,
     target, remaining = lookahead_point(xy, np.asarray(path, float), p.lookahead_m)
     if remaining <= p.goal_tolerance_m:
         return Command(0.0, 0.0, done=True)
-    dx, dy = target - xy
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    bx, by = c * dx + s * dy, -s * dx + c * dy          # target in the body frame
+    bx, by = to_body(pose, *target)
     alpha = float(np.arctan2(by, bx))
     L = max(float(np.hypot(bx, by)), 1e-3)
     if abs(alpha) > p.turn_in_place_rad:

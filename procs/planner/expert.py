@@ -96,6 +96,17 @@ class Expert:
             distance_to_boundary((x, y), poly) >= self.inset
 
     # -- labelling --------------------------------------------------------------
+    def _step_target(self, step, belief: Belief | None, chair_xy, final: bool) -> str | None:
+        """World region id the step aims at (None: the direction's goal). A
+        step naming a region id takes the type its samples give that region."""
+        step_type = None
+        if step.target is not None:
+            step_type = step.target.type
+            if step_type is None and belief is not None:
+                regions = [ground(s, step.target, chair_xy) for s in belief.samples]
+                step_type = next((r.type for r in regions if r is not None), None)
+        return self.target_region(step_type, final)
+
     def label(self, actions, chair_xy, step, belief: Belief, final: bool) -> int:
         """Index of the expert's action among actions (actions[0] is stop)."""
         return self.judge(actions, chair_xy, step, belief, final)[0]
@@ -109,9 +120,7 @@ class Expert:
         expert, whose true-map action then drives away from the landmark."""
         if step.target is None or belief is None:
             return 0.0
-        sample_types = [r.type for r in (ground(s, step.target, chair_xy_local) for s in belief.samples) if r]
-        step_type = step.target.type or next(iter(sample_types), None)
-        target = self.target_region(step_type, final)
+        target = self._step_target(step, belief, chair_xy_local, final)
         if target is None:
             kind, gid = next(iter(self.direction.goal.items()))
             if kind != "region":
@@ -138,13 +147,7 @@ class Expert:
         top: by its myopic total it can even look better than the expert's
         (the step back at the door), yet following such steps rocks the
         chair in place."""
-        step_type = None
-        if step.target is not None:
-            step_type = step.target.type
-            if step_type is None:
-                regions = [ground(s, step.target, chair_xy) for s in belief.samples]
-                step_type = next((r.type for r in regions if r is not None), None)
-        target = self.target_region(step_type, final)
+        target = self._step_target(step, belief, chair_xy, final)
         total = np.full(len(actions), np.inf)
         moving = [i for i, a in enumerate(actions) if a.kind != "stop"]
         if moving:
@@ -156,7 +159,9 @@ class Expert:
             return 0, total - total[0]
         nearer = ctg <= self.cost_to_go(chair_xy, target)[0] - self.min_progress_m
         ruled_out = np.array(moving)[~nearer] if nearer.any() else np.array([], int)
-        best = int(np.argmin(np.where(np.isin(np.arange(len(actions)), ruled_out), np.inf, total)))
+        allowed = total.copy()
+        allowed[ruled_out] = np.inf
+        best = int(np.argmin(allowed))
         regret = np.maximum(total - total[best], 0.0)
         regret[ruled_out] += self.min_progress_m
         return best, regret
