@@ -9,6 +9,7 @@ from mapper_drive import PAPER_OFFICE_ROUTE, feed, observe_drive, paper_office
 from procs.mapper.filter import FilterParams, SemanticMapFilter
 from procs.mapper.geometry import box_from_points, box_gap
 from procs.mapper.inference import (appearance_likelihood, dp_grounding, effective_sample_size,
+                                    region_appearance_likelihood,
                                     systematic_resample)
 from procs.mapper.messages import semantic_map_message
 from procs.mapper.relations import relation_likelihood
@@ -227,6 +228,26 @@ def test_appearance_likelihood_marginalises_validity():
     assert lik[2] == 1.0                              # no hypothesis
     same = appearance_likelihood(np.array([0.0, 0.0]), kitchen, 1.0, **args)
     assert same[0] == pytest.approx(1.0)
+
+
+def test_a_room_seen_whole_weighs_the_hypotheses_by_how_much_of_them_lie_on_it():
+    """eq. (10) for a sighted room (a lab box of 6 x 5 m): a kitchen hypothesis
+    entirely on it pays the full factor, one half on it half the validity, one
+    beside it nothing, and a lab hypothesis on it nothing (it may be that lab)."""
+    kitchen, lab = REGION_TYPES.index("kitchen"), REGION_TYPES.index("lab")
+    lab_box = (np.array([6.0, -2.5]), 0.0, np.array([3.0, 2.5]))
+    centers = np.array([[[6.0, -2.5]], [[9.0, -2.5]], [[14.0, -2.5]], [[6.0, -2.5]]])
+    args = dict(alive=np.ones((4, 1), bool), centers=centers, angles=np.full((4, 1), np.pi / 2),
+                halves=np.full((4, 1, 2), 2.0), v_max=0.9, epsilon=0.05)
+    lik = region_appearance_likelihood(lab_box, lab, 0.8, types=np.array([kitchen]), **args)
+    full = 1.0 - 0.9 * 0.8 * 0.95
+    assert lik[0] == pytest.approx(full)
+    assert lik[1] == pytest.approx(1.0 - 0.5 * 0.9 * 0.8 * 0.95)
+    assert lik[2] == 1.0
+    assert np.all(region_appearance_likelihood(lab_box, lab, 0.8, types=np.array([lab]), **args) == 1.0)
+    dead = region_appearance_likelihood(lab_box, lab, 0.8, types=np.array([kitchen]),
+                                        **{**args, "alive": np.zeros((4, 1), bool)})
+    assert np.all(dead == 1.0)
 
 
 def test_down_the_hallway_is_along_it_not_behind_the_office(model):

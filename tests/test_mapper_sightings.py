@@ -7,7 +7,7 @@ import pytest
 
 from mapper_drive import PAPER_OFFICE_ROUTE, feed, observe_drive, paper_office
 from procs.mapper.filter import FilterParams, SemanticMapFilter
-from procs.mapper.geometry import box_gap, signed_distance
+from procs.mapper.geometry import box_gap, overlap_share, signed_distance
 from procs.mapper.messages import semantic_map_message
 from procs.mapper.symbols import HYPOTHESIS_ID_BASE
 from procs.mapper.topology import SIGHTED_ID_BASE, sighted_box
@@ -138,3 +138,20 @@ def test_language_kitchen_is_grounded_to_the_sighted_kitchen_and_entering_joins_
     assert x0 <= c[0] <= x1 and y0 <= c[1] <= y1
     w = f.weights()
     assert w[f.grounded_to[:, 0] == sighted].sum() >= 0.6
+
+
+def test_a_room_seen_through_its_door_takes_weight_from_the_hypotheses_on_it(model, world):
+    """"go to the kitchen" said in the hallway puts kitchens 2-10 m around the
+    chair; the lab's far-wall tag seen through its door makes a lab region,
+    and the particles whose kitchen lies on it lose weight by eq. (10)."""
+    f = in_hallway(model, world, 6.0)
+    f.add_annotations("c1", [(1.0, ["kitchen"])], (6.0, 1.2, 0.0))
+    tag = next(t for t in world.region_by_id("lab_1").tags)
+    before, resamples = f.weights(), f.resamples
+    f.add_sightings([(tag.id, "lab", float(tag.at[0]), float(tag.at[1]))], 0.9, np.array([6.0, 1.2]))
+    lab = next(r for r in f.topo.regions.values() if r.type == "lab")
+    assert f.resamples == resamples      # the same particles before and after
+    on = overlap_share(f.hc[:, 0], f.ha[:, 0], f.hh[:, 0], lab.center, lab.angle, lab.half) > 0.5
+    assert 5 <= on.sum() <= 95
+    after = f.weights()
+    assert after[on].sum() < 0.7 * before[on].sum()

@@ -22,8 +22,8 @@ import numpy as np
 from ..vocab import REGION_TYPES, RELATIONS
 from .geometry import signed_distance
 from .inference import (appearance_likelihood, dp_grounding, effective_sample_size,
-                        sample_constraint, sample_free_placement, sample_rows,
-                        systematic_resample)
+                        region_appearance_likelihood, sample_constraint, sample_free_placement,
+                        sample_rows, systematic_resample)
 from .relations import RelationModel, relation_features
 from .symbols import HYPOTHESIS_ID_BASE as HYP_BASE, hypothesis_id, parse_symbol, processing_order
 from .topology import ObservedTopology, TopologyParams
@@ -310,20 +310,25 @@ class SemanticMapFilter:
         is then treated as a newly visited region: language hypotheses of
         its type may be grounded to it and the constraints touching it are
         re-evaluated, so a room seen through its door is in the map before
-        the chair enters it. Returns how many were new."""
+        the chair enters it. The sighted region's whole box is then the
+        appearance observation (region_appearance_likelihood): the hypotheses
+        lying on it lose weight by how much of them it covers, not only
+        those on the tag. Returns how many were new."""
         new = [(tid, t, x, y) for tid, t, x, y in sightings if tid not in self.seen]
         for tid, t, _, _ in new:
             if t not in TYPE_INDEX:
                 raise ValueError(f"region sighting of tag {tid}: unknown region type {t!r}")
-        made = False
+        made = {}
         for tid, t, x, y in sightings:
             rid = self.topo.add_sighted(tid, t, (x, y), chair_xy, self._half(t))
             if rid is not None:
                 self._region_changed(rid, True)
-                made = True
+                self._reweight_region(rid, confidence)
+                made[tid] = rid
         for tid, t, x, y in new:
             self.seen[tid] = (TYPE_INDEX[t], float(x), float(y))
-            self._reweight_appearance(x, y, TYPE_INDEX[t], confidence)
+            if tid not in made:
+                self._reweight_appearance(x, y, TYPE_INDEX[t], confidence)
         if new or made:
             self._normalise_and_resample()
         return len(new)
@@ -344,6 +349,15 @@ class SemanticMapFilter:
             np.array([x, y]), kind, confidence, self.alive,
             np.array([TYPE_INDEX[s.type] for s in self.slots]), self.hc, self.ha, self.hh,
             self.params.appearance_edge_m, self.params.v_max, self.params.epsilon))
+
+    def _reweight_region(self, rid: int, confidence: float) -> None:
+        if not self.slots:
+            return
+        reg = self.topo.regions[rid]
+        self.logw += np.log(region_appearance_likelihood(
+            (reg.center, reg.angle, reg.half), TYPE_INDEX[reg.type], confidence, self.alive,
+            np.array([TYPE_INDEX[s.type] for s in self.slots]), self.hc, self.ha, self.hh,
+            self.params.v_max, self.params.epsilon))
 
     def _ground_observed(self, rid: int) -> np.ndarray:
         """A newly visited (or sighted) region may be one language

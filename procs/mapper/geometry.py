@@ -82,6 +82,18 @@ def box_gap(c1, a1, h1, c2, a2, h2) -> np.ndarray:
     return d.min(axis=-1)
 
 
+def overlap_share(c1, a1, h1, c2, a2, h2, samples: int = 6) -> np.ndarray:
+    """Share (0..1) of box 1's area inside box 2, from a samples x samples
+    grid of cell centres over box 1: boxes placed by particles overlap the
+    map's rooms at any angle, and a grid serves every pair in one call."""
+    u = (np.arange(samples) + 0.5) / samples * 2.0 - 1.0
+    signs = np.stack(np.meshgrid(u, u, indexing="ij"), axis=-1).reshape(-1, 2)
+    pts = np.asarray(c1)[..., None, :] + rotate(signs * np.asarray(h1)[..., None, :], np.asarray(a1)[..., None])
+    d = signed_distance(pts, np.asarray(c2)[..., None, :], np.asarray(a2)[..., None],
+                        np.asarray(h2)[..., None, :])
+    return (d < 0).mean(axis=-1)
+
+
 def segment_hits_box(a: np.ndarray, b: np.ndarray, center, angle, half, samples: int = 16) -> np.ndarray:
     """Whether the segment a->b passes inside the box (sampled every 1/samples)."""
     t = np.linspace(0.0, 1.0, samples)[:, None]

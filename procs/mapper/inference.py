@@ -5,7 +5,7 @@ particles cost a few numpy calls, not a Python loop.
 """
 import numpy as np
 
-from .geometry import rotate, signed_distance
+from .geometry import overlap_share, rotate, signed_distance
 from .relations import RelationModel, relation_features
 
 
@@ -129,14 +129,36 @@ def appearance_likelihood(robot_xy: np.ndarray, observed_type: int, confidence: 
     The placement's own uncertainty is not added here: it is what the spread
     of the particles' placements represents, and a wide edge would make
     every node that passes a room beside the corridor count against it.
+    Arrays (P, K) over particles and hypothesis slots; returns (P,)."""
+    sd = signed_distance(robot_xy, centers, angles, halves)
+    p_valid = v_max / (1.0 + np.exp(np.clip(sd / edge_m, -30, 30)))
+    return _marginalise_validity(p_valid, observed_type, confidence, alive, types, epsilon)
+
+
+def region_appearance_likelihood(box, observed_type: int, confidence: float,
+                                 alive: np.ndarray, types: np.ndarray, centers: np.ndarray,
+                                 angles: np.ndarray, halves: np.ndarray,
+                                 v_max: float, epsilon: float) -> np.ndarray:
+    """Eq. (10) for a region seen whole, box = (center (2,), angle, half (2,)):
+    a room seen through its door, of type z. p(v = 1 | R) is v_max times the
+    share of R's area inside that box: a hypothesis lying on a room seen to
+    be of another type is "a sampled region of a particular type existing on
+    top of a known region of a different type", which the paper's
+    appearance factor down-weights, though the chair never stood in it.
+    Arrays (P, K) as appearance_likelihood; returns (P,)."""
+    c, a, h = box
+    share = overlap_share(centers, angles, halves, np.asarray(c, float), float(a), np.asarray(h, float))
+    return _marginalise_validity(v_max * share, observed_type, confidence, alive, types, epsilon)
+
+
+def _marginalise_validity(p_valid: np.ndarray, observed_type: int, confidence: float,
+                          alive: np.ndarray, types: np.ndarray, epsilon: float) -> np.ndarray:
+    """Eq. (10)'s sum over v for each live hypothesis, multiplied over them.
     p(z | v = 1, R) = 1 when R has the observed type, else
     1 - confidence * (1 - epsilon). p(z | v = 0, R) = 1: an invalid
     observation is explained by the observed map alone, so that every
     factor is relative to the map without R and particles with more
-    hypotheses are not penalised for that alone.
-    Arrays (P, K) over particles and hypothesis slots; returns (P,)."""
-    sd = signed_distance(robot_xy, centers, angles, halves)
-    p_valid = v_max / (1.0 + np.exp(np.clip(sd / edge_m, -30, 30)))
+    hypotheses are not penalised for that alone."""
     p_match = np.where(types == observed_type, 1.0, 1.0 - confidence * (1.0 - epsilon))
     factor = p_valid * p_match + (1.0 - p_valid)
     return np.prod(np.where(alive, factor, 1.0), axis=1)
