@@ -254,3 +254,38 @@ def test_exploring_never_takes_stop_for_want_of_a_frontier():
     f.blocked_ends = [(np.array([1.4, 0.0]), 60.0)]
     record = f.decide(3.0)
     assert f.state == FOLLOWING and record.actions[record.chosen].kind == "frontier"
+
+
+def test_an_end_an_earlier_action_reached_is_not_chosen_again_so_a_policy_cannot_swing_between_two(world):
+    """A memoryless policy that, in the office, prefers the hallway's action
+    and, in the hallway, the office's would swing between their two ends for
+    ever (po-01 seed 1 did so for 250 s). Each end is reached once; then the
+    policy's third choice, the lab, is driven to. (A region's action ends
+    where the chair would enter it, so the hallway's end moves with the chair.)"""
+    from procs.planner.policy import BeliefPolicy, Decision
+    from procs.planner.truemap import region_ids
+    ids = region_ids(world)
+    office, hall, lab = ids["office_1"], ids["hall_1"], ids["lab_1"]
+
+    class Swinging(BeliefPolicy):
+        def decide(self, actions, belief, step, behaviour, chair_xy):
+            here = next(r for r in world.regions if r.contains(*chair_xy)).id
+            swing = {office: 0.0 if here != "office_1" else 1.0, hall: 0.0 if here != "hall_1" else 1.0,
+                     lab: 0.5}
+            costs = np.array([2.0 if a.kind == "stop" else swing.get(a.region_id, 1.0) + a.length / 100
+                              for a in actions])
+            return Decision(int(np.argmin(costs)), costs, np.zeros((len(actions), 0)))
+
+    f = Follower("language", Swinging(), params=FollowerParams())
+    f.set_grid(*_grid(world))
+    f.set_belief(true_belief(world))
+    f.set_pose(*world.start)
+    f.command("c1", behaviour_from_strings(["navigate(type:kitchen)"]), 0.0)
+    chosen = []
+    f.on_decision = lambda fol, rec: chosen.append(rec.actions[rec.chosen].region_id)
+    _drive(f, np.asarray(world.start, float), 60.0)
+    reached = [next(r.id for r in world.regions if r.contains(*xy)) for xy in f.reached_ends]
+    assert sorted(reached[:2]) == ["hall_1", "office_1"] and "lab_1" in reached, reached
+    # right after the two were reached, the lab; each of them chosen once before, or twice where
+    # the first drive was cut at step_m
+    assert chosen[:chosen.index(lab)].count(hall) <= 2 and chosen[:chosen.index(lab)].count(office) <= 2

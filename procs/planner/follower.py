@@ -65,6 +65,9 @@ class FollowerParams:
     trail_step_m: float = 0.05       # a position is added to the trail this far from the last one
     avoid_blocked_s: float = 30.0    # after backing up, leave out actions ending near the blocked one's end
     avoid_blocked_m: float = 0.5     # ... this near
+    avoid_reached_m: float = 0.75    # leave out actions ending this near an end an earlier action of
+                                     # the step brought the chair to (a memoryless policy swung between
+                                     # two such ends 1.2 m apart in the start office for 250 s, po-01)
     arrive_depth_m: float = 1.4      # known_map: stop this far inside the target (odometry drifts)
     actions: ActionParams = field(default_factory=ActionParams)
 
@@ -123,6 +126,7 @@ class Follower:
         self._tick_s = None
         self.turn_goal = None
         self.blocked_ends = []      # (end xy, until s): ends the chair could not reach
+        self.reached_ends = []      # ends of the current step's actions the chair reached
         self.v = 0.0
         self.decisions = 0
         self.decision_ms = []
@@ -181,7 +185,7 @@ class Follower:
 
     def _advance(self, now_s: float) -> None:
         self.step += 1
-        self.path, self.action = np.zeros((0, 2)), None
+        self.path, self.action, self.reached_ends = np.zeros((0, 2)), None, []
         nxt = self.current_step()
         if nxt is None or nxt.action == "stop":
             self._finish(ARRIVED, "arrived")
@@ -210,16 +214,22 @@ class Follower:
         return d.index, d.costs, d.F
 
     def _reachable(self, actions, now_s: float) -> list:
-        """actions without those ending where the chair was just blocked: an
+        """actions without those ending where the chair was just blocked (an
         end beside a wall the planning grid allows but the rectangular chair
-        cannot reach would be chosen again from where the chair backed up to
-        (move_base's recovery: clear the goal that failed)."""
+        cannot reach would be chosen again from where the chair backed up to:
+        move_base's recovery, clear the goal that failed), nor where an
+        earlier action of this step brought it: from there the chair has
+        seen what it could, and the policy, which has no memory, would
+        otherwise go back and forth between two such ends. Stop is always
+        kept; when no other action is left, every action is."""
         self.blocked_ends = [(xy, t) for xy, t in self.blocked_ends if t > now_s]
-        if not self.blocked_ends:
+        avoid = [(xy, self.params.avoid_blocked_m) for xy, _ in self.blocked_ends] + \
+            [(xy, self.params.avoid_reached_m) for xy in self.reached_ends]
+        if not avoid:
             return actions
-        ends = np.array([xy for xy, _ in self.blocked_ends])
-        return [a for a in actions if a.kind == "stop" or
-                np.hypot(*(ends - a.end).T).min() > self.params.avoid_blocked_m]
+        ends, radius = np.array([xy for xy, _ in avoid]), np.array([r for _, r in avoid])
+        kept = [a for a in actions if a.kind == "stop" or (np.hypot(*(ends - a.end).T) > radius).all()]
+        return kept if any(a.kind != "stop" for a in kept) else actions
 
     def decide(self, now_s: float) -> DecisionRecord | None:
         """Choose the next action of the current step (None if nothing to decide)."""
@@ -296,6 +306,8 @@ class Follower:
             return 0.0, 0.0
         cmd = track(self.pose, self.path, self.obstacles, self.v, self.control_params)
         if cmd.done:
+            if self.action is not None and np.array_equal(self.path[-1], self.action.end):
+                self.reached_ends.append(self.action.end.copy())
             self.path = np.zeros((0, 2))
         if cmd.blocked:
             if cmd.v == 0.0 and cmd.omega == 0.0:
