@@ -85,8 +85,9 @@ def test_in_the_hallway_the_kitchen_lies_along_it(model, drive):
             w = f.weights()
             k = next(i for i, s in enumerate(f.slots) if s.symbol == "kitchen(down(hallway))" and s.role == "figure")
             alive = f.alive[:, k]
-            ok = alive & along_hallway(f.hc[:, k])
-            fractions.append(w[ok].sum() / max(w[alive].sum(), 1e-12))
+            if alive.any():     # once the kitchen is seen, every particle may have grounded it
+                ok = alive & along_hallway(f.hc[:, k])
+                fractions.append(w[ok].sum() / w[alive].sum())
 
     run(model, drive, on_step=check, stop=lambda s: s.region_id == "kitchen_1")
     assert len(fractions) > 40
@@ -242,7 +243,7 @@ def test_a_room_seen_whole_weighs_the_hypotheses_by_how_much_of_them_lie_on_it()
     lik = region_appearance_likelihood(lab_box, lab, 0.8, types=np.array([kitchen]), **args)
     full = 1.0 - 0.9 * 0.8 * 0.95
     assert lik[0] == pytest.approx(full)
-    assert lik[1] == pytest.approx(1.0 - 0.5 * 0.9 * 0.8 * 0.95)
+    assert lik[1] == pytest.approx(1.0 - 0.5 * 0.9 * 0.8 * 0.95)     # half of it on the lab
     assert lik[2] == 1.0
     assert np.all(region_appearance_likelihood(lab_box, lab, 0.8, types=np.array([lab]), **args) == 1.0)
     dead = region_appearance_likelihood(lab_box, lab, 0.8, types=np.array([kitchen]),
@@ -325,5 +326,8 @@ def test_a_visited_kitchen_is_grounded_only_if_it_fits_the_relation(model, drive
     kid = f.topo.node_region[-1]
     assert f.topo.regions[kid].type == "kitchen"
     w = f.weights()
-    grounded = w[(f.grounded_to == kid).any(axis=1)].sum()
+    # the relation's kitchen; a particle whose bare "kitchen" has a hypothesis of its own
+    # (1 % of the mass before) may rightly ground that one to any kitchen
+    fig = next(k for k, s in enumerate(f.slots) if s.symbol == "kitchen(down(hallway))" and s.role == "figure")
+    grounded = w[f.grounded_to[:, fig] == kid].sum()
     assert grounded_at_least <= grounded <= grounded_at_most, grounded

@@ -151,7 +151,9 @@ def test_a_room_seen_through_its_door_takes_weight_from_the_hypotheses_on_it(mod
     f.add_sightings([(tag.id, "lab", float(tag.at[0]), float(tag.at[1]))], 0.9, np.array([6.0, 1.2]))
     lab = next(r for r in f.topo.regions.values() if r.type == "lab")
     assert f.resamples == resamples      # the same particles before and after
-    on = overlap_share(f.hc[:, 0], f.ha[:, 0], f.hh[:, 0], lab.center, lab.angle, lab.half) > 0.5
-    assert 5 <= on.sum() <= 95
-    after = f.weights()
-    assert after[on].sum() < 0.7 * before[on].sum()
+    share = overlap_share(f.hc[:, 0], f.ha[:, 0], f.hh[:, 0], lab.center, lab.angle, lab.half)
+    assert (share > 0.1).sum() >= 3 and (share == 0).sum() >= 3
+    # each particle's weight, relative to those with no kitchen on the lab, is eq. (10)'s factor
+    change = f.weights() / before
+    p = f.params
+    assert np.allclose(change / change[share == 0].mean(), 1.0 - share * p.v_max * 0.9 * (1.0 - p.epsilon))

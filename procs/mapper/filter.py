@@ -274,7 +274,7 @@ class SemanticMapFilter:
         else:
             cen, ang = sample_free_placement(robot[:2], len(rows), half, TYPE_INDEX[slot.type],
                                              self._obstacles(), self._seen(), self.rng,
-                                             p.free_min_m, p.free_max_m)
+                                             p.free_min_m, p.free_max_m, self.topo.wall_axis)
             sigma = np.full(len(rows), p.unanchored_sigma_m)
         self.hc[rows, k], self.ha[rows, k], self.hs[rows, k] = cen, ang, sigma
 

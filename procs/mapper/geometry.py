@@ -82,16 +82,21 @@ def box_gap(c1, a1, h1, c2, a2, h2) -> np.ndarray:
     return d.min(axis=-1)
 
 
-def overlap_share(c1, a1, h1, c2, a2, h2, samples: int = 6) -> np.ndarray:
-    """Share (0..1) of box 1's area inside box 2, from a samples x samples
-    grid of cell centres over box 1: boxes placed by particles overlap the
-    map's rooms at any angle, and a grid serves every pair in one call."""
-    u = (np.arange(samples) + 0.5) / samples * 2.0 - 1.0
-    signs = np.stack(np.meshgrid(u, u, indexing="ij"), axis=-1).reshape(-1, 2)
-    pts = np.asarray(c1)[..., None, :] + rotate(signs * np.asarray(h1)[..., None, :], np.asarray(a1)[..., None])
-    d = signed_distance(pts, np.asarray(c2)[..., None, :], np.asarray(a2)[..., None],
-                        np.asarray(h2)[..., None, :])
-    return (d < 0).mean(axis=-1)
+def overlap_share(c1, a1, h1, c2, a2, h2) -> np.ndarray:
+    """Share (0..1) of box 1's area inside box 2, box 1 taken as its bounding
+    box in box 2's frame: exact when their sides are parallel or
+    perpendicular, as the placements and the rooms of a rectilinear building
+    are (the mapper fits boxes to the wall direction); closed form, so every
+    particle x candidate x room costs a few array operations."""
+    d = to_box_frame(np.asarray(c1, float), np.asarray(c2, float), np.asarray(a2, float))
+    rel = np.asarray(a1, float) - np.asarray(a2, float)
+    cos, sin = np.abs(np.cos(rel)), np.abs(np.sin(rel))
+    h1 = np.asarray(h1, float)
+    e = np.stack([cos * h1[..., 0] + sin * h1[..., 1], sin * h1[..., 0] + cos * h1[..., 1]], axis=-1)
+    h2 = np.asarray(h2, float)
+    lo, hi = np.maximum(d - e, -h2), np.minimum(d + e, h2)
+    inter = np.prod(np.maximum(hi - lo, 0.0), axis=-1)
+    return inter / np.maximum(np.prod(2.0 * e, axis=-1), 1e-12)
 
 
 def segment_hits_box(a: np.ndarray, b: np.ndarray, center, angle, half, samples: int = 16) -> np.ndarray:

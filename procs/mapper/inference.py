@@ -73,25 +73,28 @@ def sample_constraint(model: RelationModel, relation: int, anchor, anchor_is_lan
     cand = (cen, ang, hal)
     fig, lm = (cand, anc) if anchor_is_landmark else (anc, cand)
     lik = model.likelihood(relation, relation_features(*fig, *lm, robot))
-    free = free_space_prior(cen, half, region_type, obstacles, seen)
+    free = free_space_prior(cen, ang, half, region_type, obstacles, seen)
     score = (lik * free) ** sharpness
     pick = sample_rows(score, rng)
     rows = np.arange(p)
     return cen[rows, pick], ang[rows, pick], lik[rows, pick]
 
 
-def free_space_prior(centers: np.ndarray, halves: np.ndarray, region_type: int, obstacles,
-                     seen, inside_prior: float = 0.02) -> np.ndarray:
-    """The prior of a new region's placement (centers (..., 2); the region
-    taken as a disc of its half-width): 1 with its center off every observed
-    region and no seen tag of another type inside it, else inside_prior. obstacles: observed boxes
-    (centers (R, 2), angles (R,), halves (R, 2)); seen: tag points (M, 2)
-    and their types (M,)."""
+def free_space_prior(centers: np.ndarray, angles: np.ndarray, halves: np.ndarray, region_type: int,
+                     obstacles, seen, inside_prior: float = 0.02) -> np.ndarray:
+    """The prior of a new region's placement, boxes (centers (..., 2), angles
+    (...), halves): 1 - (1 - inside_prior) x the largest share of it lying
+    on an observed region (regions do not overlap: a kitchen placed on the
+    back half of a room seen through its door is as wrong as one on its
+    centre), and inside_prior where a seen tag of another type lies within
+    its half-width of its centre. obstacles: observed boxes (centers (R, 2),
+    angles (R,), halves (R, 2)); seen: tag points (M, 2) and their types (M,)."""
     prior = np.ones(centers.shape[:-1])
     oc, oa, oh = obstacles
     if len(oc):
-        d = signed_distance(centers[..., None, :], oc, oa, oh)
-        prior = np.where((d < 0).any(axis=-1), inside_prior, prior)
+        share = overlap_share(centers[..., None, :], np.asarray(angles)[..., None],
+                              np.asarray(halves)[..., None, :], oc, oa, oh).max(axis=-1)
+        prior = 1.0 - (1.0 - inside_prior) * share
     pts, types = seen
     if len(pts):
         other = pts[types != region_type]
@@ -104,16 +107,22 @@ def free_space_prior(centers: np.ndarray, halves: np.ndarray, region_type: int, 
 
 def sample_free_placement(robot_xy: np.ndarray, n: int, half: np.ndarray, region_type: int,
                           obstacles, seen, rng: np.random.Generator, min_m: float, max_m: float,
-                          tries: int = 16):
+                          wall_axis: float | None = None, tries: int = 16):
     """The spatial prior of a region nothing anchors (language named it with no
-    known landmark): within min_m..max_m of the chair, any direction and
-    orientation, preferring places off the observed regions. (n, 2), (n,)."""
+    known landmark): within min_m..max_m of the chair, any direction, along
+    the building's walls (wall_axis, rad, or its perpendicular; any
+    orientation while it is not known), preferring places off the observed
+    regions. (n, 2), (n,)."""
     r = rng.uniform(min_m, max_m, (n, tries))
     th = rng.uniform(-np.pi, np.pi, (n, tries))
     cen = robot_xy + np.stack([r * np.cos(th), r * np.sin(th)], axis=-1)
-    pick = sample_rows(free_space_prior(cen, half, region_type, obstacles, seen) ** 4, rng)
+    if wall_axis is None:
+        ang = rng.uniform(-np.pi, np.pi, (n, tries))
+    else:
+        ang = wall_axis + rng.integers(0, 2, (n, tries)) * (np.pi / 2)
+    pick = sample_rows(free_space_prior(cen, ang, half, region_type, obstacles, seen) ** 4, rng)
     rows = np.arange(n)
-    return cen[rows, pick], rng.uniform(-np.pi, np.pi, n)
+    return cen[rows, pick], ang[rows, pick]
 
 
 def appearance_likelihood(robot_xy: np.ndarray, observed_type: int, confidence: float,
