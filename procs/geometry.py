@@ -4,6 +4,8 @@ quaternions (pose_t.orientation, body to local) and angle wrapping.
 Pure functions, radians. Scalars in, scalars out; wrap_angle also takes
 numpy arrays.
 """
+import math
+
 import numpy as np
 
 
@@ -14,9 +16,15 @@ def yaw_of(q) -> float:
     return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
 
 
+def quat_wxyz_from_yaw(yaw: float) -> tuple[float, float, float, float]:
+    """quat_from_yaw as a tuple of floats, for packing a message: numpy's
+    cos and sin of one scalar, and the array, cost ten times math's."""
+    return math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)
+
+
 def quat_from_yaw(yaw: float) -> np.ndarray:
     """w, x, y, z of a rotation by yaw (rad) about z."""
-    return np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+    return np.array(quat_wxyz_from_yaw(yaw))
 
 
 def wrap_angle(a):

@@ -20,7 +20,7 @@ from chairlcm import motor_status_t, pose_t
 
 from procs import channels
 from procs.chairspec import load_chair_spec
-from procs.geometry import quat_from_yaw
+from procs.geometry import quat_wxyz_from_yaw
 from procs.runtime import Process
 
 from . import protocol
@@ -44,7 +44,7 @@ def describe_error_frame(msg: can.Message) -> str:
 def _pose_fields(x: float, y: float, yaw: float, v: float, omega: float) -> tuple:
     """pose_t's pos, vel, orientation, rotation_rate and accel of a planar pose, flat."""
     return (float(x), float(y), 0.0, float(v * math.cos(yaw)), float(v * math.sin(yaw)), 0.0,
-            *quat_from_yaw(yaw).tolist(), 0.0, 0.0, float(omega), 0.0, 0.0, 0.0)
+            *quat_wxyz_from_yaw(yaw), 0.0, 0.0, float(omega), 0.0, 0.0, 0.0)
 
 
 def pose_message(utime: int, x: float, y: float, yaw: float, v: float = 0.0, omega: float = 0.0) -> pose_t:
@@ -59,13 +59,14 @@ def pose_message(utime: int, x: float, y: float, yaw: float, v: float = 0.0, ome
 
 
 _POSE_WIRE = struct.Struct(">8sq16d")
+_POSE_FINGERPRINT = pose_t._get_packed_fingerprint()
 
 
 def encode_pose(utime: int, x: float, y: float, yaw: float, v: float = 0.0, omega: float = 0.0) -> bytes:
     """pose_message(...).encode(), byte for byte (test), in one struct.pack:
     the driver publishes POSE at 50 Hz, the simulator SIM_GROUND_TRUTH (and
     POSE at kinematic) too, and building the pose_t to encode it took 3x as long."""
-    return _POSE_WIRE.pack(pose_t._get_packed_fingerprint(), int(utime), *_pose_fields(x, y, yaw, v, omega))
+    return _POSE_WIRE.pack(_POSE_FINGERPRINT, int(utime), *_pose_fields(x, y, yaw, v, omega))
 
 
 class CanMotorDriver(Process):
