@@ -40,11 +40,11 @@ class Lidar:
     def rad0(self) -> float:
         return -0.5 * self.fov
 
-    def origin(self, chair_pose) -> tuple[np.ndarray, float]:
+    def origin(self, chair_pose) -> tuple[tuple[float, float], float]:
         """Sensor position (x, y) and heading in the world."""
-        x, y, yaw = (float(v) for v in chair_pose)
+        x, y, yaw = map(float, chair_pose)
         c, s = math.cos(yaw), math.sin(yaw)
-        return np.array([x + c * self.x - s * self.y, y + s * self.x + c * self.y]), yaw + self.yaw
+        return (x + c * self.x - s * self.y, y + s * self.x + c * self.y), yaw + self.yaw
 
 
 def lidars_from_spec(spec: dict) -> list[Lidar]:
@@ -58,8 +58,7 @@ def scan(lidar: Lidar, caster, chair_pose, rng: np.random.Generator,
     """(n,) float32 ranges of one scan from the chair at its true pose."""
     origin, heading = lidar.origin(chair_pose)
     # the noise and clamps in the caster's C call: as numpy ufuncs they took twice the cast
-    return caster.noisy_scan(origin, heading + lidar.rad0, lidar.step, lidar.n, lidar.max_range,
-                             rng.standard_normal(lidar.n, dtype=np.float32), noise_m)
+    return caster.noisy_scan(origin, heading + lidar.rad0, lidar.step, lidar.n, lidar.max_range, rng, noise_m)
 
 
 _SCAN_HEAD = struct.Struct(">8sqi")

@@ -4,7 +4,7 @@
    so a ray's first hit is always on an edge that faces its origin: edges
    seen from behind and edges farther than max_range are skipped, and each
    remaining edge is intersected only with the beams inside its angular
-   span from the origin, found by binary search in the ascending beams.
+   span from the origin, found in a table of the ascending beams (struct fan).
    Angles are compared as pseudo-angles (pseudo_angle below: exactly
    monotonic in the angle, no trigonometry), each edge's ends turned into
    the first beam's frame, where the beams' pseudo-angles are fixed for a
@@ -47,10 +47,44 @@ static int64_t lower_bound(const double *key, int64_t n, double x)
     return lo;
 }
 
+/* A fan of n beams, as sim/raycast2d.py's _Beams holds it: key, cu, su as
+   cast_beams takes them; table[c] = lower_bound(key, n, c * 4 / cells) for
+   c in 0..cells, so the first beam of a span is a lookup and a step or two
+   (a cell is narrower than the beams' spacing) where a binary search's
+   mispredicted branches cost a third of a cast; range, hit, noise and out
+   are noisy_scan's buffers. */
+struct fan {
+    int64_t n, cells;
+    const double *key, *cu, *su;
+    const int32_t *table;
+    double *range;
+    int32_t *hit;
+    const float *noise;
+    float *out;
+};
+
+void fan_table(const double *key, int64_t n, int64_t cells, int32_t *table)
+{
+    for (int64_t c = 0; c <= cells; c++)
+        table[c] = (int32_t)lower_bound(key, n, (double)c * (4.0 / (double)cells));
+}
+
+/* lower_bound(key, n, x) by the table: its cell's first beam is at most that (cells
+   are powers of two, so the cell's key is exact), the steps find it; NaN gives 0 as
+   lower_bound does */
+static int64_t first_beam(const struct fan *fan, double x)
+{
+    const double c = floor(x * ((double)fan->cells / 4.0));
+    int64_t j = fan->table[!(c >= 0.0) ? 0 : (c > (double)fan->cells ? fan->cells : (int64_t)c)];
+    while (j < fan->n && fan->key[j] < x)
+        j++;
+    return j;
+}
+
 #define BUCKETS 64
 
-/* Ranges of n beams from (ox, oy): beam i points at angle0 + rel_i, with
-   the rel_i ascending from 0 and spanning less than a full turn, (cu[i],
+/* Ranges of the fan's n beams from (ox, oy): beam i points at angle0 + rel_i,
+   with the rel_i ascending from 0 and spanning less than a full turn, (cu[i],
    su[i]) = (cos rel_i, sin rel_i) and key[i] = pseudo_angle(cu[i], su[i]).
    out[i]: range of the first hit within max_range, INFINITY if none;
    hit[i]: index of the segment hit, -1 if none (the lowest index where two
@@ -60,10 +94,11 @@ static int64_t lower_bound(const double *key, int64_t n, double x)
    edge's nearest point skips that edge: no point of the edge can be its
    first hit. Indoors most edges within range are behind nearer walls, so
    this leaves most of the divisions out. */
-void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle0,
-                const double *key, const double *cu, const double *su, int64_t n,
+void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle0, const struct fan *fan,
                 double max_range, double *out, int32_t *hit)
 {
+    const int64_t n = fan->n;
+    const double *key = fan->key, *cu = fan->cu, *su = fan->su;
     const double c0 = cos(angle0), s0 = sin(angle0);
     const double r2 = max_range * max_range;
     for (int64_t i = 0; i < n; i++) {
@@ -118,7 +153,7 @@ void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle
         const double lo[2] = {start - EPS, -INFINITY};
         const double hi[2] = {end >= start ? end + EPS : INFINITY, end + EPS};
         for (int part = 0; part < (end >= start ? 1 : 2); part++) {
-            for (int64_t j = lower_bound(key, n, lo[part]); j < n && key[j] <= hi[part]; j++) {
+            for (int64_t j = first_beam(fan, lo[part]); j < n && key[j] <= hi[part]; j++) {
                 if (out[j] < d)
                     continue;
                 const double dx = c0 * cu[j] - s0 * su[j], dy = s0 * cu[j] + c0 * su[j];
@@ -135,16 +170,19 @@ void cast_beams(const double *seg, int64_t m, double ox, double oy, double angle
     free(bucket);
 }
 
-/* A scan as the LIDAR reports it (sim/lidar.py): cast_beams, then per beam
-   float32(float32(noise_i * noise_m) + r_i) clamped to [0, max_range], and
-   max_range + 1 where nothing was hit, in exactly the float32 and float64
-   steps numpy's whole-array version took (so the same draws give the same
-   bytes). range and hit are the caller's scratch of n. */
-void noisy_scan(const double *seg, int64_t m, double ox, double oy, double angle0,
-                const double *key, const double *cu, const double *su, int64_t n,
-                double max_range, const float *noise, float noise_m, double *range, int32_t *hit, float *out)
+/* A scan as the LIDAR reports it (sim/lidar.py) into fan->out: cast_beams,
+   then per beam float32(float32(noise_i * noise_m) + r_i) clamped to [0,
+   max_range], and max_range + 1 where nothing was hit, in exactly the
+   float32 and float64 steps numpy's whole-array version took (so the same
+   draws give the same bytes). */
+void noisy_scan(const double *seg, int64_t m, double ox, double oy, double angle0, const struct fan *fan,
+                double max_range, float noise_m)
 {
-    cast_beams(seg, m, ox, oy, angle0, key, cu, su, n, max_range, range, hit);
+    const int64_t n = fan->n;
+    const double *range = fan->range;
+    const float *noise = fan->noise;
+    float *out = fan->out;
+    cast_beams(seg, m, ox, oy, angle0, fan, max_range, fan->range, fan->hit);
     const float hi = (float)max_range, miss = (float)(max_range + 1.0);
     for (int64_t i = 0; i < n; i++) {
         if (range[i] == INFINITY) {

@@ -33,11 +33,13 @@ SOURCE = Path(__file__).with_suffix(".c")
 def _native():
     lib = load_library(SOURCE)
     lib.cast_beams.restype = None
-    lib.cast_beams.argtypes = [_P, _I64, _F64, _F64, _F64, _P, _P, _P, _I64, _F64, _P, _P]
+    lib.cast_beams.argtypes = [_P, _I64, _F64, _F64, _F64, _P, _F64, _P, _P]
     lib.noisy_scan.restype = None
-    lib.noisy_scan.argtypes = [_P, _I64, _F64, _F64, _F64, _P, _P, _P, _I64, _F64, _P, ctypes.c_float, _P, _P, _P]
+    lib.noisy_scan.argtypes = [_P, _I64, _F64, _F64, _F64, _P, _F64, ctypes.c_float]
     lib.pseudo_angles.restype = None
     lib.pseudo_angles.argtypes = [_P, _P, _I64, _P]
+    lib.fan_table.restype = None
+    lib.fan_table.argtypes = [_P, _I64, _I64, _P]
     lib.sight_blocked.restype = None
     lib.sight_blocked.argtypes = [_P, _I64, _P, _P, _I64, _F64, _P]
     return lib
@@ -62,19 +64,34 @@ def solid_outlines(world, z: float) -> np.ndarray:
     return np.concatenate(segs) if segs else np.zeros((0, 2, 2))
 
 
+class _Fan(ctypes.Structure):
+    """raycast2d.c's struct fan."""
+    _fields_ = [("n", _I64), ("cells", _I64), ("key", _P), ("cu", _P), ("su", _P), ("table", _P),
+                ("range", _P), ("hit", _P), ("noise", _P), ("out", _P)]
+
+
 class _Beams:
     """Beam directions relative to the first beam (rel ascending from 0, less
-    than a full turn): their cos, sin and pseudo-angles, as raycast2d.c takes them."""
+    than a full turn): their cos, sin and pseudo-angles, the table of the
+    first beam at each pseudo-angle, as raycast2d.c takes them, and
+    noisy_scan's buffers. The C calls take the one struct's address: ctypes
+    converts each argument on every call, and the fifteen of a scan cost more
+    than its lookups."""
+
+    CELLS = 4096      # table cells over the pseudo-angles' [0, 4): narrower than 0.1 degree
 
     def __init__(self, rel: np.ndarray, lib):
-        self.n = len(rel)
+        self.n = n = len(rel)
         self.cos, self.sin = np.cos(rel), np.sin(rel)
-        self.key = np.empty(self.n)
-        lib.pseudo_angles(self.cos.ctypes.data, self.sin.ctypes.data, self.n, self.key.ctypes.data)
-        self.pointers = (self.key.ctypes.data, self.cos.ctypes.data, self.sin.ctypes.data)
-        # noisy_scan's scratch: its ranges and hits are not returned
-        self._range, self._hit = np.empty(self.n), np.empty(self.n, np.int32)
-        self.scratch = (self._range.ctypes.data, self._hit.ctypes.data)
+        self.key = np.empty(n)
+        lib.pseudo_angles(self.cos.ctypes.data, self.sin.ctypes.data, n, self.key.ctypes.data)
+        self.table = np.empty(self.CELLS + 1, np.int32)
+        lib.fan_table(self.key.ctypes.data, n, self.CELLS, self.table.ctypes.data)
+        self.range, self.hit = np.empty(n), np.empty(n, np.int32)
+        self.noise, self.out = np.empty(n, np.float32), np.empty(n, np.float32)
+        self.struct = _Fan(n, self.CELLS, *(a.ctypes.data for a in (self.key, self.cos, self.sin, self.table, self.range,
+                                                                  self.hit, self.noise, self.out)))
+        self.pointer = ctypes.addressof(self.struct)
 
 
 class SegmentCaster:
@@ -97,18 +114,15 @@ class SegmentCaster:
         the index of the segment each beam hits (-1 for none)."""
         return self._cast(origin, rad0, self._fan(radstep, n), max_range, return_index)
 
-    def noisy_scan(self, origin, rad0: float, radstep: float, n: int, max_range: float, noise: np.ndarray,
+    def noisy_scan(self, origin, rad0: float, radstep: float, n: int, max_range: float, rng: np.random.Generator,
                    noise_m: float) -> np.ndarray:
-        """(n,) float32 ranges of cast() with noise (n,) float32 times noise_m
-        added, clamped to [0, max_range], and max_range + 1 where nothing is
-        hit: sim/lidar.py's scan in one C call."""
+        """(n,) float32 ranges of cast() with rng.standard_normal(n, float32)
+        times noise_m added, clamped to [0, max_range], and max_range + 1
+        where nothing is hit: sim/lidar.py's scan in one C call."""
         fan = self._fan(radstep, n)
-        noise = np.ascontiguousarray(noise, np.float32)
-        out = np.empty(n, np.float32)
-        self._lib.noisy_scan(self._seg_ptr, len(self._seg), float(origin[0]), float(origin[1]), float(rad0),
-                             *fan.pointers, n, float(max_range), noise.ctypes.data, noise_m, *fan.scratch,
-                             out.ctypes.data)
-        return out
+        rng.standard_normal(dtype=np.float32, out=fan.noise)
+        self._lib.noisy_scan(self._seg_ptr, len(self._seg), origin[0], origin[1], rad0, fan.pointer, max_range, noise_m)
+        return fan.out.copy()
 
     def _fan(self, radstep, n) -> _Beams:
         key = (float(radstep), int(n))
@@ -127,8 +141,8 @@ class SegmentCaster:
     def _cast(self, origin, angle0, beams, max_range, return_index):
         out = np.empty(beams.n)
         hit = np.empty(beams.n, np.int32)
-        self._lib.cast_beams(self._seg_ptr, len(self._seg), float(origin[0]), float(origin[1]), float(angle0),
-                             *beams.pointers, beams.n, float(max_range), out.ctypes.data, hit.ctypes.data)
+        self._lib.cast_beams(self._seg_ptr, len(self._seg), origin[0], origin[1], angle0, beams.pointer, max_range,
+                             out.ctypes.data, hit.ctypes.data)
         return (out, hit.astype(np.intp)) if return_index else out
 
     def blocked(self, p: np.ndarray, q: np.ndarray, margin: float = 1e-3) -> np.ndarray:
