@@ -147,3 +147,17 @@ def test_the_observed_regions_boxes_follow_the_walls(run):
         assert min(off, 90.0 - off) < 1.0 + np.degrees(drift), (rtype, off, np.degrees(drift))
         room = world.region_by_id(rooms[rtype])
         assert room.contains(*box.mean(axis=0)), rtype
+
+
+def test_the_hallway_reaches_as_far_as_the_lidar_saw_it_free(run):
+    """With the chair 2 to 4 m into the hallway, its nodes reach x ~ 5 and its
+    wall tags (within 8 m) x ~ 12; the LIDAR sees it free some 12 m on, and
+    its box reaches there, so "down the hallway" may be anywhere along it."""
+    world, maps, _, _, _ = run
+    ends = []
+    for m, pose in maps:
+        if pose is None or world.region_at(*pose[:2]).id != "hall_1" or not 4.0 <= pose[0] <= 6.0:
+            continue
+        hall = next(r for r in m.particles[0].regions if r.observed and r.region_type == "hallway")
+        ends.append(max(local_to_world(world, c)[0] for c in hall.extent) - pose[0])
+    assert ends and min(ends) >= 9.0, ends

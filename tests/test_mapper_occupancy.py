@@ -191,3 +191,31 @@ def test_a_region_of_diagonal_nodes_follows_the_walls_the_grid_saw(frame_deg):
     # a node joining later keeps the walls' direction
     topo.add_node(*(rot @ (2.0, 2.9)), th - np.pi / 2, "office", False, {})
     assert mod90_deg(office.angle, -frame_deg) < 0.5
+
+
+def test_a_free_run_goes_down_the_hallway_past_its_doors_and_stops_at_walls(mapped):
+    """The chair drove out of the office and 4 m along the hallway, to x = 6:
+    the LIDAR marks free space up to 12 m along its beams, so from x = 2 the
+    hallway is free east to about x = 18, past the doors on both sides; west,
+    the end wall 2 m away; north, between two doors, the hallway's wall."""
+    _, grid, _ = mapped
+    east = grid.free_run((2.0, 1.2), 0.0, 30.0)
+    assert 14.0 <= east <= 16.1, east
+    west = grid.free_run((2.0, 1.2), np.pi, 30.0)
+    assert 1.5 <= west <= 2.1, west
+    assert grid.free_run((3.2, 1.2), np.pi / 2, 30.0) < 1.3
+
+
+def test_a_free_run_stops_where_the_space_opens_on_both_sides():
+    """A 2.4 m corridor (walls at y = 0 and 2.4) opening into a 10 m hall at x = 10:
+    the run along it ends at the hall, doors 1.2 m wide on both sides do not end it."""
+    g = OccupancyGrid((10.0, 1.2), GridParams(size_m=40.0))
+    ij = lambda x, y: g.cell_of(np.array([x, y], float))
+    for x in np.arange(-5.0, 20.0, 0.05):
+        for y in np.arange(-6.0, 8.0, 0.05):
+            r, c = ij(x, y)
+            in_corridor = 0.0 < y < 2.4 or (4.0 < x < 5.2)          # a door each side at x 4..5.2
+            g.known[r, c] = True
+            g.logodds[r, c] = -2.0 if (in_corridor and x > -1.0) or x > 10.0 else 2.0
+    run = g.free_run((0.0, 1.2), 0.0, 30.0)
+    assert 9.5 <= run <= 10.5, run

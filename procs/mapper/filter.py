@@ -297,6 +297,15 @@ class SemanticMapFilter:
         self._normalise_and_resample()
         return nid
 
+    def extend_region(self, rid: int, points) -> None:
+        """The LIDAR saw observed region rid free to points (N, 2): its box
+        grows to them (ObservedTopology.extend), and the constraints touching
+        it are re-evaluated as when the chair's nodes grow it (the
+        no-transition branch): "the kitchen down the hallway" may lie along
+        all the hallway the chair has seen, not only the part it drove."""
+        if self.topo.extend(rid, points):
+            self._region_changed(rid, False)
+
     def add_sightings(self, sightings: list[tuple[int, str, float, float]], confidence: float,
                       chair_xy) -> int:
         """Regions seen but not entered (tag id, region type, tag x, y), seen

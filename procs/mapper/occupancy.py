@@ -165,6 +165,39 @@ class OccupancyGrid:
         self._orientation = angle if confidence >= p.orientation_min_confidence else None
         return self._orientation
 
+    def free_run(self, start, direction: float, max_m: float, open_side_m: float = 3.0,
+                 open_run_m: float = 2.0) -> float:
+        """How far (m) the grid is seen free from start along direction (rad):
+        to the first cell not known free, or to where the space opens on both
+        sides (no wall within open_side_m either side for more than open_run_m:
+        a junction or a hall, not the doors of a corridor, which are narrower)."""
+        p = self.params
+        res = p.resolution_m
+        d = np.array([np.cos(direction), np.sin(direction)])
+        n_side = np.array([-d[1], d[0]])
+        along = np.arange(0.0, max_m, res)
+        side = np.arange(res, open_side_m + 1e-9, res)
+        line = np.asarray(start, float) + along[:, None] * d
+        free = self._free_at(line)
+        blocked = np.flatnonzero(~free)
+        end = blocked[0] if len(blocked) else len(along)
+        lateral = line[:end, None, :] + side[None, :, None] * n_side
+        open_both = self._free_at(lateral).all(axis=1) & self._free_at(2 * line[:end, None, :] - lateral).all(axis=1)
+        run, limit = 0, int(round(open_run_m / res))
+        for i, is_open in enumerate(open_both.tolist()):
+            run = run + 1 if is_open else 0
+            if run > limit:
+                end = i - run + 1
+                break
+        return float(along[end - 1]) if end > 0 else 0.0
+
+    def _free_at(self, xy: np.ndarray) -> np.ndarray:
+        """Cells at points (..., 2) observed free (outside the grid: not)."""
+        row, col = self.cell_of(xy)
+        inside = (row >= 0) & (row < self.n) & (col >= 0) & (col < self.n)
+        r, c = np.clip(row, 0, self.n - 1), np.clip(col, 0, self.n - 1)
+        return inside & self.known[r, c] & (self.logodds[r, c] < self.params.free_threshold)
+
     def bounds(self, margin_cells: int = 10) -> tuple[int, int, int, int]:
         """Row and column range (r0, r1, c0, c1) of the observed cells, with a margin."""
         rows, cols = np.flatnonzero(self.known.any(axis=1)), np.flatnonzero(self.known.any(axis=0))
@@ -200,3 +233,18 @@ class OccupancyGrid:
         order = np.argsort(-sizes[keep - 1], kind="stable")
         xy = self.origin + (cents[order][:, ::-1] + [c0 + 0.5, r0 + 0.5]) * p.resolution_m
         return xy
+
+
+#: region types that are corridors: seen along their length by the LIDAR, the
+#: landmarks of "down" and "end of"
+CORRIDOR_TYPES = ("hallway",)
+
+
+def corridor_reach(grid: OccupancyGrid, xy, angle: float, max_m: float) -> np.ndarray:
+    """(2, 2): the points grid.free_run reaches from xy both ways along a
+    corridor's long axis (angle, rad)."""
+    xy = np.asarray(xy, float)
+    d = np.array([np.cos(angle), np.sin(angle)])
+    return np.array([xy + sign * grid.free_run(xy, angle + (0.0 if sign > 0 else np.pi), max_m) * d
+                     for sign in (1.0, -1.0)])
+

@@ -8,7 +8,8 @@ occupancy grid. No algorithm here.
                           of the map once seen, from the chair's pose)
     LANGUAGE_ANNOTATIONS  annotations as observations (once per command)
     LIDAR_FRONT/REAR      occupancy grid, at most lidar_hz scans per scanner; its wall
-                          direction orients the observed regions' boxes
+                          direction orients the observed regions' boxes, and a corridor's
+                          box reaches as far along it as the grid is seen free
     -> SEMANTIC_MAP every map_period_s (and after each command), OCCUPANCY_GRID every grid_period_s
 """
 import bisect
@@ -23,7 +24,7 @@ from ..geometry import yaw_of
 from ..runtime import Process
 from .filter import FilterParams, SemanticMapFilter
 from .messages import grid_message, semantic_map_message
-from .occupancy import GridParams, OccupancyGrid, scan_endpoints
+from .occupancy import CORRIDOR_TYPES, GridParams, OccupancyGrid, corridor_reach, scan_endpoints
 from .relations import MODEL_PATH, RelationModel
 
 
@@ -102,7 +103,11 @@ class Mapper(Process):
         if f.topo.wants_node(x, y, yaw, msg.region_type, bool(msg.transition)):
             support = {t: self.tag_xy[t] for t in msg.tag_ids if t in self.tag_xy}
             t0 = time.perf_counter()
-            f.add_node(x, y, yaw, msg.region_type, bool(msg.transition), float(msg.confidence), support)
+            rid = f.add_node(x, y, yaw, msg.region_type, bool(msg.transition), float(msg.confidence), support)
+            rid = f.topo.node_region[rid]
+            if msg.region_type in CORRIDOR_TYPES and rid >= 0 and self.grid is not None:
+                f.extend_region(rid, corridor_reach(self.grid, (x, y), f.topo.regions[rid].angle,
+                                                    self.lidar_max_range))
             self.worst_update_ms = max(self.worst_update_ms, (time.perf_counter() - t0) * 1e3)
             self.counts["nodes"] += 1
         if msg.nseen:

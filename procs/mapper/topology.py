@@ -32,13 +32,16 @@ class ObservedRegion:
     angle: float = 0.0
     half: np.ndarray = None
     axis: float | None = None    # the wall direction its box was fitted to (None: none known)
+    reach: list = field(default_factory=list)    # the farthest points the LIDAR saw it free to
 
     def refit(self, pad: float, axis: float | None) -> None:
         """Box of its samples: nodes reach pad metres past themselves, wall
-        tags none; its sides along axis (the building's wall direction) when known."""
+        tags and the reach none; its sides along axis (the building's wall
+        direction) when known."""
         self.axis = axis
-        self.center, self.angle, self.half = box_from_points(
-            np.array(self.points), np.where(self.on_wall, 0.05, pad), axis)
+        pts = self.points + self.reach
+        pads = np.where(self.on_wall + [True] * len(self.reach), 0.05, pad)
+        self.center, self.angle, self.half = box_from_points(np.array(pts), pads, axis)
 
 
 @dataclass
@@ -145,6 +148,21 @@ class ObservedTopology:
         region.refit(self.params.region_pad_m, self.wall_axis)
         self.node_region.append(region.id)
         return nid, region.id, new
+
+    def extend(self, rid: int, points) -> bool:
+        """Points (N, 2) the LIDAR saw region rid free to (its corridor seen
+        along its length before the chair drives it): the region keeps the
+        farthest one at each end of its long axis, and its box grows to
+        them. Returns whether the box grew."""
+        region = self.regions[rid]
+        axis = np.array([np.cos(region.angle), np.sin(region.angle)])
+        pts = np.asarray(list(region.reach) + [tuple(map(float, q)) for q in points], float).reshape(-1, 2)
+        along = (pts - region.center) @ axis
+        ends = {tuple(pts[int(np.argmin(along))]), tuple(pts[int(np.argmax(along))])}
+        old = (region.center.copy(), region.half.copy())
+        region.reach = sorted(ends)
+        region.refit(self.params.region_pad_m, region.axis if region.axis is not None else self.wall_axis)
+        return not (np.allclose(old[0], region.center) and np.allclose(old[1], region.half))
 
     def add_sighted(self, tag_id: int, region_type: str, tag_xy, chair_xy, half) -> int | None:
         """A region seen but not entered, from one of its tags: a box of half
