@@ -7,7 +7,9 @@ R_body_optical = Rz(psi) @ [[0, 0, 1], [-1, 0, 0], [0, -1, 0]].
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -17,7 +19,7 @@ OPTICAL_TO_BODY_AXES = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 
 
 
 def rot_z(a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
+    c, s = math.cos(a), math.sin(a)     # of one scalar: numpy's cost five times math's
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
@@ -35,7 +37,7 @@ class Camera:
     mount: RigidPose        # optical frame -> body
     rate: float             # Hz
 
-    @property
+    @cached_property          # asked for every tag a frame set finds
     def fx(self) -> float:
         return 0.5 * self.width / np.tan(0.5 * self.hfov)
 

@@ -17,10 +17,13 @@
    m_c) on the body. Pinhole projection of a world point q:
        p_cam = R_c^T (q - t_c),  u = fx x / z + cx,  v = fy y / z + cy.
 
-   out: a row of OUT_COLS per pair, camera major: passes (0/1), L, p, the
-   corners' pixels u0 v0 .. u3 v3, the tag's centre in the camera frame
-   (3) and its rotation tag -> camera R_c^T R_k (9, row-major); all but
-   `passes` are valid only where the pair passes. Matrices are row-major. */
+   out: a row of OUT_COLS per passing pair, camera major: the pair's index
+   c n + k, L, p, the corners' pixels u0 v0 .. u3 v3, the tag's centre in
+   the camera frame (3) and its rotation tag -> camera R_c^T R_k (9,
+   row-major); returns the number of rows. Matrices are row-major. The
+   tags, cameras, occluders and parameters come as one struct (struct
+   tag_scene, built once, sim/tag_model.py): ctypes converts each argument
+   of every call, and the two dozen of a frame set cost more than the loop. */
 #include <math.h>
 #include <stdint.h>
 
@@ -28,13 +31,28 @@ enum { OUT_COLS = 23 };
 
 int sight_line_blocked(const double *seg, int64_t m, double px, double py, double qx, double qy, double margin);
 
-void tag_views(const double *corners, const double *centres, const double *normals, const double *rotations,
-               int64_t n, double chair_x, double chair_y, double chair_yaw, double reach,
-               const double *mount_R, const double *mount_t, const double *K, const double *size, int64_t ncam,
-               double cos_max_view, double margin, double edge50, double edge_scale, double base_miss,
-               double min_edge, const double *seg, int64_t nseg, double sight_margin, double *out)
+struct tag_scene {
+    const double *corners, *centres, *normals, *rotations;
+    int64_t n;
+    double reach;
+    const double *mount_R, *mount_t, *K, *size;
+    int64_t ncam;
+    double cos_max_view, margin, edge50, edge_scale, base_miss, min_edge;
+    const double *seg;
+    int64_t nseg;
+    double sight_margin;
+};
+
+int64_t tag_views(const struct tag_scene *s, double chair_x, double chair_y, double chair_yaw, double *out)
 {
+    const double *corners = s->corners, *centres = s->centres, *normals = s->normals, *rotations = s->rotations;
+    const int64_t n = s->n, ncam = s->ncam, nseg = s->nseg;
+    const double reach = s->reach, cos_max_view = s->cos_max_view, margin = s->margin, edge50 = s->edge50;
+    const double edge_scale = s->edge_scale, base_miss = s->base_miss, min_edge = s->min_edge;
+    const double sight_margin = s->sight_margin;
+    const double *mount_R = s->mount_R, *mount_t = s->mount_t, *K = s->K, *size = s->size, *seg = s->seg;
     const double cyaw = cos(chair_yaw), syaw = sin(chair_yaw);
+    int64_t rows = 0;
     for (int64_t c = 0; c < ncam; c++) {
         const double *M = mount_R + 9 * c, *m = mount_t + 3 * c;
         double R[9], t[3];
@@ -49,10 +67,9 @@ void tag_views(const double *corners, const double *centres, const double *norma
         const double fx = K[4 * c], fy = K[4 * c + 1], cx = K[4 * c + 2], cy = K[4 * c + 3];
         const double w = size[2 * c], h = size[2 * c + 1];
         for (int64_t k = 0; k < n; k++) {
-            double *row = out + OUT_COLS * (c * n + k);
+            double *row = out + OUT_COLS * rows;      /* the next row, kept only if the pair passes */
             double *uv = row + 3;
             const double *q0 = centres + 3 * k, *nk = normals + 3 * k, *qk = corners + 12 * k;
-            row[0] = 0.0;
             const double ex = q0[0] - chair_x, ey = q0[1] - chair_y;
             if (ex * ex + ey * ey > reach * reach)
                 continue;
@@ -90,7 +107,8 @@ void tag_views(const double *corners, const double *centres, const double *norma
                 || sight_line_blocked(seg, nseg, t[0], t[1], qk[3], qk[4], sight_margin)
                 || sight_line_blocked(seg, nseg, t[0], t[1], q0[0], q0[1], sight_margin))
                 continue;
-            row[0] = 1.0;
+            row[0] = (double)(c * n + k);
+            rows++;
             row[1] = L;
             row[2] = p;
             double *tc = row + 11, *Rc = row + 14;
@@ -103,4 +121,5 @@ void tag_views(const double *corners, const double *centres, const double *norma
             }
         }
     }
+    return rows;
 }

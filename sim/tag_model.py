@@ -143,17 +143,48 @@ class CameraRig:
         return len(self.cameras)
 
 
-OUT_COLS = 23      # tag_model.c: passes, L, p, corners' pixels (8), t_cam (3), R_cam (9)
+OUT_COLS = 23      # tag_model.c: pair index, L, p, corners' pixels (8), t_cam (3), R_cam (9)
 SIGHT_MARGIN_M = 0.02   # sight lines end this short of the tag: its own wall
+
+
+class _TagScene(ctypes.Structure):
+    """tag_model.c's struct tag_scene."""
+    _fields_ = [(name, ctypes.c_void_p) for name in ("corners", "centres", "normals", "rotations")] + [
+        ("n", ctypes.c_int64), ("reach", ctypes.c_double)] + [
+        (name, ctypes.c_void_p) for name in ("mount_R", "mount_t", "K", "size")] + [("ncam", ctypes.c_int64)] + [
+        (name, ctypes.c_double) for name in ("cos_max_view", "margin", "edge50", "edge_scale", "base_miss",
+                                             "min_edge")] + [
+        ("seg", ctypes.c_void_p), ("nseg", ctypes.c_int64), ("sight_margin", ctypes.c_double)]
 
 
 @lru_cache(maxsize=1)
 def _native():
-    P, I64, F64 = ctypes.c_void_p, ctypes.c_int64, ctypes.c_double
     lib = load_library(Path(__file__).with_suffix(".c"), raycast2d.SOURCE)
-    lib.tag_views.restype = None
-    lib.tag_views.argtypes = [P, P, P, P, I64, F64, F64, F64, F64, P, P, P, P, I64, *[F64] * 6, P, I64, F64, P]
+    lib.tag_views.restype = ctypes.c_int64
+    lib.tag_views.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_void_p]
     return lib
+
+
+class _Scene:
+    """What tag_views reads, as its struct, and its output rows' buffer."""
+
+    def __init__(self, tag_array: TagArray, rig: CameraRig, occluder, params: TagModelParams):
+        n, ncam = len(tag_array), len(rig)
+        # beyond f * size / min_edge_px no tag can be found
+        reach = rig.max_fx * tag_array.max_size / max(params.min_edge_px, 1.0) + 1.0
+        self.struct = _TagScene(*tag_array.pointers, n, reach, *rig.pointers, ncam,
+                                math.cos(math.radians(params.max_view_angle_deg)), params.margin_px,
+                                params.edge50_px, params.edge_scale_px, params.base_miss, params.min_edge_px,
+                                occluder.pointer, len(occluder), SIGHT_MARGIN_M)
+        self.pointer = ctypes.addressof(self.struct)
+        self.views = np.empty((ncam * n, OUT_COLS))
+        self.views_pointer = self.views.ctypes.data
+        self.arrays = (tag_array, rig, occluder)      # the struct points into them
+
+
+@lru_cache(maxsize=8)
+def _scene(tag_array: TagArray, rig: CameraRig, occluder, params: TagModelParams) -> _Scene:
+    return _Scene(tag_array, rig, occluder, params)
 
 
 def sightings(tag_array: TagArray, rig: CameraRig, chair_pose, occluder,
@@ -166,18 +197,13 @@ def sightings(tag_array: TagArray, rig: CameraRig, chair_pose, occluder,
     n, ncam = len(tag_array), len(rig)
     if not n or not ncam:
         return []
-    x, y, yaw = (float(v) for v in chair_pose)
-    # beyond f * size / min_edge_px no tag can be found
-    reach = rig.max_fx * tag_array.max_size / max(params.min_edge_px, 1.0) + 1.0
-    views = np.empty((ncam * n, OUT_COLS))
-    _native().tag_views(*tag_array.pointers, n, x, y, yaw, reach, *rig.pointers, ncam,
-                        math.cos(math.radians(params.max_view_angle_deg)), params.margin_px, params.edge50_px,
-                        params.edge_scale_px, params.base_miss, params.min_edge_px,
-                        occluder.pointer, len(occluder), SIGHT_MARGIN_M, views.ctypes.data)
-    # rows by Python ints: indexing with flatnonzero's numpy integers took numpy's slow path
+    x, y, yaw = map(float, chair_pose)
+    scene = _scene(tag_array, rig, occluder, params)
+    count = _native().tag_views(scene.pointer, x, y, yaw, scene.views_pointer)
+    # rows by Python ints: indexing with numpy's integers took numpy's slow path
     return [Sighting(tag_array.tags[i % n], rig.cameras[i // n], *row[1:3].tolist(),
                      row[11:14], row[14:23].reshape(3, 3), row[3:11].reshape(4, 2))
-            for i in np.flatnonzero(views[:, 0]).tolist() for row in (views[i],)]
+            for row in scene.views[:count].copy() for i in (int(row[0]),)]
 
 
 def _small_rotation(w) -> np.ndarray:
@@ -202,9 +228,11 @@ def noisy_camera_tag(s: Sighting, params: TagModelParams, rng: np.random.Generat
     lat = params.lateral_gain * z * params.sigma_px / f
     dep = params.depth_gain * z * params.sigma_px / s.edge_px
     rot = params.rotation_gain * params.sigma_px / s.edge_px
-    t = s.t_cam + rng.normal(0.0, 1.0, 3) * np.array([lat, lat, dep])
-    R = _small_rotation(rng.normal(0.0, rot, 3)) @ s.R_cam
-    corners = s.corners_px + rng.normal(0.0, params.sigma_px, s.corners_px.shape)
+    # the 3 + 3 + 8 draws in one call: rng.normal(0, scale) is scale times the standard draw, in order
+    e = rng.standard_normal(14)
+    t = s.t_cam + e[:3] * np.array([lat, lat, dep])
+    R = _small_rotation(rot * e[3:6]) @ s.R_cam
+    corners = s.corners_px + params.sigma_px * e[6:].reshape(4, 2)
     margin = min(255.0, params.margin_per_px * s.edge_px)
     return CameraTag(s.tag.id, margin, 0, corners, R, t, params.sigma_px)
 
