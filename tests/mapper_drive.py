@@ -29,6 +29,7 @@ class Step:
     transition: bool
     support: dict            # tag id -> (x, y)
     seen: list               # (tag id, region type, x, y)
+    facing: dict             # tag id -> the unit xy direction its face looks
 
 
 def route_poses(waypoints, step_m: float = 0.25):
@@ -69,12 +70,14 @@ def observe_drive(world, waypoints, speed: float = 1.0, step_m: float = 0.25,
                     set(o.between) == {reg.id, here.id} and _crosses((x, y), tag.at, o.p0, o.p1)
                     for o in world.openings)
                 if visible:
-                    remembered[tag.id] = (reg.type, reg.id, (float(tag.at[0]), float(tag.at[1])))
+                    remembered[tag.id] = (reg.type, reg.id, (float(tag.at[0]), float(tag.at[1])),
+                                          (float(np.cos(tag.yaw)), float(np.sin(tag.yaw))))
         near = {tid: v for tid, v in remembered.items() if np.hypot(v[2][0] - x, v[2][1] - y) <= reach_m}
         steps.append(Step(i * step_m / speed, (x, y, yaw), here.id, here.type,
                           prev is not None and here.id != prev,
                           {tid: v[2] for tid, v in near.items() if v[1] == here.id},
-                          [(tid, v[0], *v[2]) for tid, v in sorted(near.items()) if v[1] != here.id]))
+                          [(tid, v[0], *v[2]) for tid, v in sorted(near.items()) if v[1] != here.id],
+                          {tid: v[3] for tid, v in near.items()}))
         prev = here.id
     return steps
 
@@ -85,8 +88,23 @@ def feed(f, step: Step) -> None:
     if f.topo.wants_node(x, y, yaw, step.region_type, step.transition):
         f.add_node(x, y, yaw, step.region_type, step.transition, 0.9, step.support)
     if step.seen:
-        f.add_sightings(step.seen, 0.9, (x, y))
+        f.add_sightings(step.seen, 0.9, (x, y), step.facing)
 
 
 def paper_office():
     return load_world(PAPER_OFFICE)
+
+
+def rooms_met(world, drive) -> list[str]:
+    """Sorted types of the regions a drive visits or sees a tag of: what its
+    map's observed regions should be, one per room."""
+    room_of = {t.id: r for r in world.regions for t in r.tags}
+    met = {s.region_id: s.region_type for s in drive}
+    met.update({room_of[tid].id: room_of[tid].type for s in drive for tid, *_ in s.seen})
+    return sorted(met.values())
+
+
+def sub_multiset(small, big) -> bool:
+    """Every item of small occurs in big at least as many times."""
+    from collections import Counter
+    return not (Counter(small) - Counter(big))

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from chairlcm import drive_cmd_t, nl_command_t
-from mapper_drive import PAPER_OFFICE_ROUTE, paper_office
+from mapper_drive import PAPER_OFFICE_ROUTE, observe_drive, paper_office, rooms_met, sub_multiset
 from procs import channels
 from procs.geometry import wrap_angle, yaw_of
 from procs.language.process import LanguageProcess
@@ -125,28 +125,30 @@ def test_entering_the_kitchen_grounds_the_hypothesis(run):
         kitchens = {r.id for r in m.particles[0].regions if r.observed and r.region_type == "kitchen"}
         return sum(p.weight for p in m.particles if kitchens & set(p.grounded_to))
     assert max(grounded(m) for m in after) >= 0.9
-    # the bathroom, seen through its door from the hallway, is in the map too
+    # rooms seen through their doors from the hallway are in the map too, at most one per room met
     types = [r.region_type for r in maps[-1][0].particles[0].regions if r.observed]
-    assert sorted(types) == ["bathroom", "hallway", "kitchen", "office"]
+    world = paper_office()
+    assert sub_multiset(["bathroom", "hallway", "kitchen", "office"], types)
+    assert sub_multiset(types, rooms_met(world, observe_drive(world, ROUTE)))
 
 
 def test_the_observed_regions_boxes_follow_the_walls(run):
-    """paper_office is rectilinear: the boxes of the office, the hallway,
-    the kitchen and the bathroom (only seen through its door) lie along its walls (the grid's wall direction), to within
-    odometry's heading drift, and their centres lie in their rooms. (The
-    smallest box of the office's few nodes and tags is 56 degrees off.)"""
+    """paper_office is rectilinear: the boxes of the regions visited and of
+    those only seen through their doors lie along its walls (the grid's wall
+    direction), to within odometry's heading drift, and each centre lies in a
+    room of its type. (The smallest box of the office's few nodes and tags is
+    56 degrees off.)"""
     world, maps, _, _, drift = run
     best = max(maps[-1][0].particles, key=lambda p: p.weight)
-    boxes = {r.region_type: np.array([local_to_world(world, c) for c in r.extent])
-             for r in best.regions if r.observed}
-    assert sorted(boxes) == ["bathroom", "hallway", "kitchen", "office"]
-    rooms = {"office": "office_1", "hallway": "hall_1", "kitchen": "kitchen_1", "bathroom": "bathroom_1"}
-    for rtype, box in boxes.items():
+    boxes = [(r.region_type, np.array([local_to_world(world, c) for c in r.extent]))
+             for r in best.regions if r.observed]
+    assert sub_multiset(["bathroom", "hallway", "kitchen", "office"], [t for t, _ in boxes])
+    for rtype, box in boxes:
         edge = box[1] - box[0]
         off = np.degrees(np.arctan2(edge[1], edge[0])) % 90.0
         assert min(off, 90.0 - off) < 1.0 + np.degrees(drift), (rtype, off, np.degrees(drift))
-        room = world.region_by_id(rooms[rtype])
-        assert room.contains(*box.mean(axis=0)), rtype
+        room = world.region_at(*box.mean(axis=0))
+        assert room is not None and room.type == rtype, (rtype, box.mean(axis=0))
 
 
 def test_the_hallway_reaches_as_far_as_the_lidar_saw_it_free(run):

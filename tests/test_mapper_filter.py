@@ -5,7 +5,7 @@ with the observer's reports computed from the world geometry."""
 import numpy as np
 import pytest
 
-from mapper_drive import PAPER_OFFICE_ROUTE, feed, observe_drive, paper_office
+from mapper_drive import PAPER_OFFICE_ROUTE, feed, observe_drive, paper_office, rooms_met
 from procs.mapper.filter import FilterParams, SemanticMapFilter
 from procs.mapper.geometry import box_from_points, box_gap
 from procs.mapper.inference import (appearance_likelihood, dp_grounding, effective_sample_size,
@@ -142,8 +142,9 @@ def test_without_annotations_it_is_a_plain_semantic_mapper(model, drive):
     assert msg.nparticles == 1 and msg.particles[0].weight == pytest.approx(1.0)
     for p in msg.particles:
         assert all(r.observed for r in p.regions)
-        # the bathroom, seen through its door from the hallway, is in the map too
-        assert [r.region_type for r in p.regions] == ["office", "hallway", "bathroom", "kitchen"]
+        # the rooms seen through their doors from the hallway are in the map too, one region each
+        assert [r.region_type for r in p.regions][:2] == ["office", "hallway"]
+        assert sorted(r.region_type for r in p.regions) == rooms_met(paper_office(), drive)
         assert sorted(e.relation for e in p.edges) == ["transition", "transition"]
         assert p.ngroundings == 0
     ids = [r.id for r in msg.particles[0].regions]

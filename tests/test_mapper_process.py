@@ -13,7 +13,7 @@ import pytest
 from chairlcm import (annotation_set_t, annotation_t, planar_lidar_t, region_observation_t,
                       region_sighting_t, semantic_map_t, tag_detection_list_t, tag_detection_t)
 from drivers.can_motor.driver import pose_message
-from mapper_drive import PAPER_OFFICE_ROUTE, observe_drive, paper_office
+from mapper_drive import PAPER_OFFICE_ROUTE, observe_drive, paper_office, rooms_met, sub_multiset
 from procs import channels
 from procs.mapper.process import Mapper
 from procs.mapper.symbols import hypothesis_id
@@ -130,9 +130,11 @@ def test_the_map_grounds_the_kitchen_and_keeps_ids_across_particles(composed_run
     ids = {r.id for p in early.particles for r in p.regions if not r.observed}
     assert {kit, hall} <= ids
     last = maps[-1]
-    # the bathroom, seen through its door from the hallway, is in the map too
-    assert sorted(r.region_type for r in last.particles[0].regions if r.observed) == \
-        ["bathroom", "hallway", "kitchen", "office"]
+    # rooms seen through their doors from the hallway are in the map too (the
+    # observer may miss some of what the scripted drive's cameras would see)
+    observed = sorted(r.region_type for r in last.particles[0].regions if r.observed)
+    assert sub_multiset(["bathroom", "hallway", "kitchen", "office"], observed)
+    assert sub_multiset(observed, rooms_met(paper_office(), observe_drive(paper_office(), PAPER_OFFICE_ROUTE)))
     real_kitchen = next(r.id for r in last.particles[0].regions if r.region_type == "kitchen" and r.observed)
     for p in last.particles:    # observed regions are identical in every particle
         assert [(r.id, r.region_type) for r in p.regions if r.observed] == \

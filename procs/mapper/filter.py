@@ -307,9 +307,12 @@ class SemanticMapFilter:
             self._region_changed(rid, False)
 
     def add_sightings(self, sightings: list[tuple[int, str, float, float]], confidence: float,
-                      chair_xy) -> int:
+                      chair_xy, facings: dict | None = None) -> int:
         """Regions seen but not entered (tag id, region type, tag x, y), seen
-        from chair_xy. Each tag, the first time it is seen, is a region
+        from chair_xy; facings: tag id -> the unit xy direction its face looks
+        (TAG_DETECTIONS' orientation), the side its room lies on (the observer
+        reports a tag as long as it remembers it nearby, also once the chair
+        has passed it, and a tag on a side wall is seen at a slant). Each tag, the first time it is seen, is a region
         appearance observation at its position (eq. (10) as for the chair's
         own region), so a hypothesis on top of a room seen through its door
         loses weight; the tags also keep later placements off that room. A
@@ -328,8 +331,9 @@ class SemanticMapFilter:
             if t not in TYPE_INDEX:
                 raise ValueError(f"region sighting of tag {tid}: unknown region type {t!r}")
         made = {}
+        facings = facings or {}
         for tid, t, x, y in sightings:
-            rid = self.topo.add_sighted(tid, t, (x, y), chair_xy, self._half(t))
+            rid = self.topo.add_sighted(tid, t, (x, y), chair_xy, self._half(t), facings.get(tid))
             if rid is not None:
                 self._region_changed(rid, True)
                 self._reweight_region(rid, confidence)

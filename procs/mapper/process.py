@@ -21,6 +21,7 @@ import numpy as np
 
 from .. import channels
 from ..geometry import yaw_of
+from ..observer.tag_pose import face_normal_xy
 from ..runtime import Process
 from .filter import FilterParams, SemanticMapFilter
 from .messages import grid_message, semantic_map_message
@@ -45,6 +46,7 @@ class Mapper(Process):
         self.pose: tuple[float, float, float] | None = None
         self.pose_times: deque = deque(maxlen=1000)    # the last ~20 s of POSE (utime, pose)
         self.tag_xy: dict[int, tuple[float, float]] = {}
+        self.tag_facing: dict[int, np.ndarray] = {}   # tag id -> the xy direction its face looks
         self.lidar_period_us = int(1e6 / lidar_hz)
         self.lidar_max_range = lidar_max_range
         self.last_scan_us: dict[str, int] = {}
@@ -92,6 +94,9 @@ class Mapper(Process):
     def on_tags(self, _chan, msg) -> None:
         for d in msg.detections:
             self.tag_xy[int(d.id)] = (float(d.pos_world[0]), float(d.pos_world[1]))
+            facing = face_normal_xy(d.orientation_world)
+            if facing is not None:
+                self.tag_facing[int(d.id)] = facing
 
     def on_region(self, _chan, msg) -> None:
         if self.pose is None:
@@ -112,7 +117,7 @@ class Mapper(Process):
             self.counts["nodes"] += 1
         if msg.nseen:
             f.add_sightings([(int(s.tag_id), s.region_type, float(s.pos[0]), float(s.pos[1]))
-                             for s in msg.seen], float(msg.confidence), (x, y))
+                             for s in msg.seen], float(msg.confidence), (x, y), self.tag_facing)
 
     def on_annotations(self, _chan, msg) -> None:
         if self.pose is None:

@@ -80,9 +80,15 @@ class ObservedTopology:
             return
         self.wall_axis = axis
         for r in self.regions.values():
-            # a region only sighted has one tag, no nodes: its placed box is all it has
             if r.node_ids and (r.id == self.current_region or (r.axis is None and axis is not None)):
                 r.refit(self.params.region_pad_m, axis)
+            elif not r.node_ids and r.axis is None and axis is not None:
+                # a region only sighted has one tag, no nodes: its placed box turns about the
+                # tag to the walls (the face's direction it was placed by is a noisy estimate)
+                turns = (np.array([axis, axis + np.pi / 2]) - r.angle + np.pi / 4) % (np.pi / 2) - np.pi / 4
+                turn = float(turns[0])     # the smallest turn (a box is the same every quarter turn)
+                tag = np.asarray(r.points[0], float)
+                r.center, r.angle, r.axis = tag + rotate(r.center - tag, turn), r.angle + turn, axis
 
     def current_type(self) -> str:
         """Type of the region the last node joined ("" if none)."""
@@ -164,10 +170,10 @@ class ObservedTopology:
         region.refit(self.params.region_pad_m, region.axis if region.axis is not None else self.wall_axis)
         return not (np.allclose(old[0], region.center) and np.allclose(old[1], region.half))
 
-    def add_sighted(self, tag_id: int, region_type: str, tag_xy, chair_xy, half) -> int | None:
+    def add_sighted(self, tag_id: int, region_type: str, tag_xy, chair_xy, half, facing=None) -> int | None:
         """A region seen but not entered, from one of its tags: a box of half
-        extents half (long, short) in front of the tag on the chair's side
-        (sighted_box), unless the tag is of a region of its type already in
+        extents half (long, short) in front of the tag (sighted_box: on the
+        side facing looks to, or the chair's), unless the tag is of a region of its type already in
         the map (one of its tags, within sighting_join_m of its box, or the
         box would overlap it: then a region only sighted takes the tag as a
         wall sample for when it is entered). Returns the new region's id, or
@@ -186,7 +192,7 @@ class ObservedTopology:
         cur = self.regions.get(self.current_region)
         box = sighted_box(tag, chair_xy, half, self.wall_axis,
                           None if cur is None else (cur.center, cur.angle, cur.half),
-                          p.sighting_clear_m, p.sighting_min_scale)
+                          p.sighting_clear_m, p.sighting_min_scale, facing=facing)
         if box is None:
             return None
         for r in same:
@@ -240,12 +246,15 @@ def _overlap(a, b) -> bool:
 
 
 def sighted_box(tag_xy, chair_xy, half, axis: float | None, keep_out, clear_m: float,
-                min_scale: float, steps: int = 16):
+                min_scale: float, steps: int = 16, facing=None):
     """The box of a room seen through its door from one of its tags. A tag is
-    seen from its front, so the room lies on the chair's side of it: the
-    centre half a depth (the short half extent) from the tag towards the
-    chair, the long side across the line of sight, along the building's wall
-    direction axis (or its perpendicular) when known. The box's extents on
+    seen from its front, so the room lies on the side its face looks to
+    (facing, a unit xy vector, from the detection's orientation; without
+    it, the chair's side): the centre half a depth (the short half extent)
+    from the tag that way, the long side across it, along the building's
+    wall direction axis (or its perpendicular) when known. A tag on a room's
+    side wall, seen at a slant through the door, has the room beside it, not
+    between it and the chair. The box's extents on
     the chair's side of the tag are then shrunk together (1 down to
     min_scale, in steps) until it keeps clear_m from the chair and does not
     overlap keep_out (the region the chair is in: center, angle, half; or
@@ -255,7 +264,7 @@ def sighted_box(tag_xy, chair_xy, half, axis: float | None, keep_out, clear_m: f
     dist = float(np.hypot(*view))
     if dist < 1e-6:
         return None
-    u = view / dist
+    u = view / dist if facing is None else np.asarray(facing, float) / np.hypot(*facing)
     across = float(np.arctan2(u[1], u[0])) + np.pi / 2
     if axis is not None:
         options = np.array([axis, axis + np.pi / 2])
