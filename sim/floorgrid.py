@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy import ndimage
@@ -48,9 +49,14 @@ class FloorGrid:
         out = (1 - fy) * ((1 - fx) * d[:, 0] + fx * d[:, 1]) + fy * ((1 - fx) * d[:, 2] + fx * d[:, 3])
         return np.where(ok, out, 0.0)
 
+    @cached_property
+    def _origin_xy(self) -> tuple[float, float]:
+        """origin as floats: numpy scalars cost 3x in distance_at_xy's arithmetic."""
+        return tuple(self.origin.tolist())
+
     def distance_at_xy(self, x: float, y: float) -> float:
         """distance_at for one point, without arrays (the kinematic chair asks every step)."""
-        ox, oy = self.origin.tolist()          # floats: numpy scalars cost 3x in this arithmetic
+        ox, oy = self._origin_xy
         fx, fy = (x - ox) / self.resolution, (y - oy) / self.resolution
         c, r = math.floor(fx), math.floor(fy)
         H, W = self.dist.shape

@@ -67,6 +67,7 @@ class KinematicChair:
         self.rng = rng
         self.noise = noise
         self.yaw_bias = float(rng.normal(0.0, noise.yaw_bias_sigma))
+        self._draws = []                               # the steps' standard normals drawn ahead, last first
         self.collisions = 0
         self.distance = 0.0
         self._outline_at = None                        # (pose, outline clearance) last computed
@@ -138,7 +139,11 @@ class KinematicChair:
         self.pose = new
         self.distance += abs(ds)
         n = self.noise
-        e_s, e_y = self.rng.standard_normal(2).tolist()   # one call: the same draws as two, in order
+        if not self._draws:
+            # 256 steps' draws in one call, the same values in the same order as two per step:
+            # a numpy call per step cost more than the step's arithmetic
+            self._draws = self.rng.standard_normal(512).tolist()[::-1]
+        e_s, e_y = self._draws.pop(), self._draws.pop()
         ds_o = ds * (1.0 + n.dist_noise * e_s)
         dyaw_o = self.omega * dt * (1.0 + n.turn_noise * e_y) + self.yaw_bias * abs(ds)
         x, y, yaw = self.odom

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from chairlcm import tag_detection_list_t
+from chairlcm import pose_t, tag_detection_list_t
 
 from drivers.can_motor import protocol
 from drivers.can_motor.driver import encode_pose
@@ -67,6 +67,20 @@ def world_or_exit(name) -> World:
         return load_world(name)
     except WorldError as exc:
         raise SystemExit(str(exc)) from None
+
+
+class _PoseBytes:
+    """POSE for Bus.subscribe as its bytes, checked as pose_t.decode checks
+    them (its fingerprint, and a fixed size): only a tag set (10 Hz) needs
+    the odometry pose, so only it decodes one of the 50 a second."""
+
+    FINGERPRINT, SIZE = pose_t._get_packed_fingerprint(), len(pose_t().encode())
+
+    @classmethod
+    def decode(cls, data: bytes) -> bytes:
+        if len(data) < cls.SIZE or data[:8] != cls.FINGERPRINT:
+            raise ValueError("Decode error")
+        return data
 
 
 class Simulator(Process):
@@ -111,7 +125,8 @@ class Simulator(Process):
         self.tag_params = tag_params or TagModelParams.load()
         self.counts = {"physics_steps": 0, "scans": 0, "frames": 0, "tag_sets": 0, "detections": 0,
                        "no_pose": 0, "collisions": 0}
-        self.odom_from_pose = None          # latest POSE (x, y, yaw) at fast fidelity
+        self.odom_from_pose = None          # latest POSE (x, y, yaw) at fast fidelity, decoded when asked
+        self._pose_bytes = None             # latest POSE as it came
         self.physics = self.controller = self.chair = self.safety = self.renderer = None
         self._touching = False
 
@@ -140,7 +155,7 @@ class Simulator(Process):
             self.every(protocol.cycle_time_s(protocol.ENCODER), lambda: self.controller.step(self.clock.now()),
                        name="motor_controller")
             if fidelity == "fast":
-                self.subscribe(channels.POSE, self.on_pose)
+                self.subscribe(channels.POSE, self.on_pose, _PoseBytes)
 
         self.every(1.0 / GROUND_TRUTH_HZ, self.publish_ground_truth, name="ground_truth")
         for k, lidar in enumerate(self.lidars):
@@ -213,6 +228,9 @@ class Simulator(Process):
         """The odometry pose (local frame) a consumer of POSE would use now, or None."""
         if self.chair is not None:
             return np.array(self.chair.odom)
+        if self.odom_from_pose is None and self._pose_bytes is not None:
+            msg = pose_t.decode(self._pose_bytes)
+            self.odom_from_pose = np.array([msg.pos[0], msg.pos[1], yaw_of(msg.orientation)])
         return self.odom_from_pose
 
     # -- kinematic -------------------------------------------------------------
@@ -240,8 +258,8 @@ class Simulator(Process):
             self.counts["collisions"] += touching and not self._touching
             self._touching = touching
 
-    def on_pose(self, channel, msg) -> None:
-        self.odom_from_pose = np.array([msg.pos[0], msg.pos[1], yaw_of(msg.orientation)])
+    def on_pose(self, channel, data: bytes) -> None:
+        self._pose_bytes, self.odom_from_pose = data, None
 
     # -- outputs ---------------------------------------------------------------
     def publish_ground_truth(self) -> None:

@@ -75,7 +75,8 @@ def limit_command(v: float, omega: float, limits: DriveLimits, track_width: floa
         return 0.0, 0.0
     v = min(max(v, -limits.max_reverse_speed), limits.max_speed)
     omega = min(max(omega, -limits.max_yaw_rate), limits.max_yaw_rate)
-    fastest = max(abs(w) for w in wheel_speeds(v, omega, track_width))
+    left, right = wheel_speeds(v, omega, track_width)
+    fastest = max(abs(left), abs(right))
     if fastest > limits.max_wheel_speed:
         scale = limits.max_wheel_speed / fastest
         v, omega = v * scale, omega * scale
