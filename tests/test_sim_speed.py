@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from procs.chairspec import load_chair_spec
-from procs.geometry import points_in_polygon
+from procs.geometry import points_in_polygon, wrap_angle
 from procs.runtime.composed import LocalLCM
 from sim.compose import CompositionCanBus
 from sim.floorgrid import build_grid
@@ -153,6 +153,48 @@ def test_bounded_collision_checks_give_the_same_drive_as_checking_every_step(lob
     assert chairs[0].collisions == chairs[1].collisions > 20
     assert chairs[0].distance > 25.0
     assert evaluations[0] < 0.7 * evaluations[1]
+
+
+def test_odometry_noise_drawn_ahead_is_two_draws_a_step(lobby):
+    """The kinematic chair's odometry against its definition (sim/kinematic.py's
+    docstring) with the seeded rng drawing e_s, e_y at every step, over
+    700 steps: across two refills of the noise it draws ahead."""
+    centre = next(r for r in lobby.regions if r.type == "lobby").centroid
+    chair = KinematicChair(lobby, SPEC, (*centre, 0.0), np.random.default_rng(9))
+    rng, n = np.random.default_rng(9), chair.noise
+    bias = float(rng.normal(0.0, n.yaw_bias_sigma))
+    x = y = yaw = 0.0
+    for _ in range(700):
+        chair.step(0.02, 0.4, 0.5)
+        ds, dyaw = chair.v * 0.02, chair.omega * 0.02
+        e_s, e_y = rng.standard_normal(2).tolist()
+        ds_o, dyaw_o = ds * (1.0 + n.dist_noise * e_s), dyaw * (1.0 + n.turn_noise * e_y) + bias * abs(ds)
+        x, y = x + ds_o * math.cos(yaw + 0.5 * dyaw_o), y + ds_o * math.sin(yaw + 0.5 * dyaw_o)
+        yaw = wrap_angle(yaw + dyaw_o)
+    assert chair.collisions == 0 and chair.distance > 5.0
+    assert chair.odom == (x, y, yaw)
+
+
+def test_noisy_tag_poses_are_their_three_draws():
+    """noisy_camera_tag's one draw of 14 normals against the three rng.normal
+    draws of its equations (sim/tag_model.py), bit for bit."""
+    from sim.cameras import cameras_from_spec
+    from sim.tag_model import Sighting, TagModelParams, WorldTag, _small_rotation, noisy_camera_tag
+    cam = cameras_from_spec(SPEC)[1]
+    tag = WorldTag.facing(3, "office", 0.16, (2.0, 1.0, 1.2), 0.5)
+    params = TagModelParams.load()
+    rng = np.random.default_rng(8)
+    for seed in range(30):
+        t, R, corners = rng.normal(0.0, 1.0, 3) + (0, 0, 4.0), _small_rotation(rng.normal(0.0, 1.0, 3)), \
+            rng.uniform(0.0, 320.0, (4, 2))
+        edge = float(rng.uniform(8.0, 60.0))
+        got = noisy_camera_tag(Sighting(tag, cam, edge, 0.9, t, R, corners), params, np.random.default_rng(seed))
+        draws = np.random.default_rng(seed)
+        lat, dep = params.lateral_gain * t[2] * params.sigma_px / cam.fx, params.depth_gain * t[2] * params.sigma_px / edge
+        rot = params.rotation_gain * params.sigma_px / edge
+        assert got.t_cam.tobytes() == (t + draws.normal(0.0, 1.0, 3) * np.array([lat, lat, dep])).tobytes()
+        assert got.R_cam.tobytes() == (_small_rotation(draws.normal(0.0, rot, 3)) @ R).tobytes()
+        assert got.corners.tobytes() == (corners + draws.normal(0.0, params.sigma_px, (4, 2))).tobytes()
 
 
 def test_tag_sightings_equal_projecting_each_tag_into_each_camera(lobby):
