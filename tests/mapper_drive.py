@@ -8,6 +8,7 @@ every remembered tag of another region within 12 m as a region seen. Its
 cameras look 60 degrees either side of the heading; a tag of another region
 is seen only through an opening of the chair's region.
 """
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -106,5 +107,4 @@ def rooms_met(world, drive) -> list[str]:
 
 def sub_multiset(small, big) -> bool:
     """Every item of small occurs in big at least as many times."""
-    from collections import Counter
     return not (Counter(small) - Counter(big))

@@ -312,9 +312,9 @@ class SemanticMapFilter:
         from chair_xy; facings: tag id -> the unit xy direction its face looks
         (TAG_DETECTIONS' orientation), the side its room lies on (the observer
         reports a tag as long as it remembers it nearby, also once the chair
-        has passed it, and a tag on a side wall is seen at a slant). Each tag, the first time it is seen, is a region
-        appearance observation at its position (eq. (10) as for the chair's
-        own region), so a hypothesis on top of a room seen through its door
+        has passed it, and a tag on a side wall is seen at a slant). Each
+        tag, the first time it is seen, is a region appearance observation
+        at its position (eq. (10) as for the chair's own region), so a hypothesis on top of a room seen through its door
         loses weight; the tags also keep later placements off that room. A
         tag of no region of its type in the map makes a sighted region
         (ObservedTopology.add_sighted: a default-sized box in front of the
@@ -359,8 +359,7 @@ class SemanticMapFilter:
         if not self.slots:
             return
         self.logw += np.log(appearance_likelihood(
-            np.array([x, y]), kind, confidence, self.alive,
-            np.array([TYPE_INDEX[s.type] for s in self.slots]), self.hc, self.ha, self.hh,
+            np.array([x, y]), kind, confidence, self.alive, self._slot_types(), self.hc, self.ha, self.hh,
             self.params.appearance_edge_m, self.params.v_max, self.params.epsilon))
 
     def _reweight_region(self, rid: int, confidence: float) -> None:
@@ -369,8 +368,10 @@ class SemanticMapFilter:
         reg = self.topo.regions[rid]
         self.logw += np.log(region_appearance_likelihood(
             (reg.center, reg.angle, reg.half), TYPE_INDEX[reg.type], confidence, self.alive,
-            np.array([TYPE_INDEX[s.type] for s in self.slots]), self.hc, self.ha, self.hh,
-            self.params.v_max, self.params.epsilon))
+            self._slot_types(), self.hc, self.ha, self.hh, self.params.v_max, self.params.epsilon))
+
+    def _slot_types(self) -> np.ndarray:
+        return np.array([TYPE_INDEX[s.type] for s in self.slots])
 
     def _ground_observed(self, rid: int) -> np.ndarray:
         """A newly visited (or sighted) region may be one language

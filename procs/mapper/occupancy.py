@@ -181,8 +181,9 @@ class OccupancyGrid:
         free = self._free_at(line)
         blocked = np.flatnonzero(~free)
         end = blocked[0] if len(blocked) else len(along)
-        lateral = line[:end, None, :] + side[None, :, None] * n_side
-        open_both = self._free_at(lateral).all(axis=1) & self._free_at(2 * line[:end, None, :] - lateral).all(axis=1)
+        offset = side[None, :, None] * n_side                      # (1, S, 2): across the run
+        open_both = self._free_at(line[:end, None, :] + offset).all(axis=1) & \
+            self._free_at(line[:end, None, :] - offset).all(axis=1)
         run, limit = 0, int(round(open_run_m / res))
         for i, is_open in enumerate(open_both.tolist()):
             run = run + 1 if is_open else 0
@@ -247,4 +248,3 @@ def corridor_reach(grid: OccupancyGrid, xy, angle: float, max_m: float) -> np.nd
     d = np.array([np.cos(angle), np.sin(angle)])
     return np.array([xy + sign * grid.free_run(xy, angle + (0.0 if sign > 0 else np.pi), max_m) * d
                      for sign in (1.0, -1.0)])
-

@@ -108,8 +108,8 @@ class Mapper(Process):
         if f.topo.wants_node(x, y, yaw, msg.region_type, bool(msg.transition)):
             support = {t: self.tag_xy[t] for t in msg.tag_ids if t in self.tag_xy}
             t0 = time.perf_counter()
-            rid = f.add_node(x, y, yaw, msg.region_type, bool(msg.transition), float(msg.confidence), support)
-            rid = f.topo.node_region[rid]
+            nid = f.add_node(x, y, yaw, msg.region_type, bool(msg.transition), float(msg.confidence), support)
+            rid = f.topo.node_region[nid]
             if msg.region_type in CORRIDOR_TYPES and rid >= 0 and self.grid is not None:
                 f.extend_region(rid, corridor_reach(self.grid, (x, y), f.topo.regions[rid].angle,
                                                     self.lidar_max_range))

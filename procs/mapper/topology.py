@@ -156,27 +156,28 @@ class ObservedTopology:
         return nid, region.id, new
 
     def extend(self, rid: int, points) -> bool:
-        """Points (N, 2) the LIDAR saw region rid free to (its corridor seen
-        along its length before the chair drives it): the region keeps the
-        farthest one at each end of its long axis, and its box grows to
-        them. Returns whether the box grew."""
+        """Points (N, 2) the LIDAR saw region rid, the one the chair is in,
+        free to (its corridor seen along its length before the chair drives
+        it): the region keeps the farthest one at each end of its long axis,
+        and its box grows to them, along the walls as add_node refits it.
+        Returns whether the box grew."""
         region = self.regions[rid]
         axis = np.array([np.cos(region.angle), np.sin(region.angle)])
-        pts = np.asarray(list(region.reach) + [tuple(map(float, q)) for q in points], float).reshape(-1, 2)
+        pts = np.asarray(region.reach + [tuple(q) for q in np.asarray(points, float)], float).reshape(-1, 2)
         along = (pts - region.center) @ axis
-        ends = {tuple(pts[int(np.argmin(along))]), tuple(pts[int(np.argmax(along))])}
         old = (region.center.copy(), region.half.copy())
-        region.reach = sorted(ends)
-        region.refit(self.params.region_pad_m, region.axis if region.axis is not None else self.wall_axis)
+        region.reach = [tuple(pts[int(np.argmin(along))]), tuple(pts[int(np.argmax(along))])]
+        region.refit(self.params.region_pad_m, self.wall_axis)
         return not (np.allclose(old[0], region.center) and np.allclose(old[1], region.half))
 
     def add_sighted(self, tag_id: int, region_type: str, tag_xy, chair_xy, half, facing=None) -> int | None:
         """A region seen but not entered, from one of its tags: a box of half
         extents half (long, short) in front of the tag (sighted_box: on the
-        side facing looks to, or the chair's), unless the tag is of a region of its type already in
-        the map (one of its tags, within sighting_join_m of its box, or the
-        box would overlap it: then a region only sighted takes the tag as a
-        wall sample for when it is entered). Returns the new region's id, or
+        side facing looks to, or the chair's), unless the tag is of a region
+        of its type already in the map (one of its tags, within
+        sighting_join_m of its box, or the box would overlap it: then a
+        region only sighted takes the tag as a wall sample for when it is
+        entered). Returns the new region's id, or
         None (the tag made or joined one before, it is of a region known, or
         there is no room for the box: then it is tried again at its next
         sighting)."""
