@@ -191,3 +191,31 @@ def test_status_reports_loop_latency_when_work_overruns():
     latencies = [m.loop_latency_ms for _, m in statuses.received]
     assert len(latencies) == 2 and latencies[0] == 0.0
     assert latencies[1] >= 50.0  # each 0.15 s of charged work makes the next 0.1 s tick late
+
+
+def test_readonly_subscribers_of_one_message_share_one_decoded_copy():
+    """On a composition's queue, the handlers that promise not to change a
+    message get one decoded copy of it, equal to what their own decode would
+    give; any other handler decodes its own; a message that does not decode
+    is counted by every subscriber."""
+    got = {}
+    with Composition() as comp:
+        buses = {name: comp.bus(name) for name in ("a", "b", "own")}
+        for name, bus in buses.items():
+            bus.subscribe(TOY_PING, lambda c, m, name=name: got.setdefault(name, []).append(m),
+                          TYPES[TOY_PING], readonly=name != "own")
+        sender = comp.bus("sender")
+        sent = []
+        for i in range(3):
+            msg = nl_command_t()
+            msg.utime, msg.id, msg.text = i, f"ping-{i}", str(i)
+            sent.append(msg.encode())
+            sender.publish(TOY_PING, msg)
+        sender.lc.publish(TOY_PING, b"not a message")
+        comp.drain()
+    for i, data in enumerate(sent):
+        a, b, own = (got[name][i] for name in ("a", "b", "own"))
+        assert a is b and a is not own
+        assert a.encode() == own.encode() == data
+    assert len({id(m) for m in got["a"]}) == 3
+    assert all(bus.stats.decode_errors == 1 and bus.stats.msgs_in == 4 for bus in buses.values())

@@ -148,3 +148,51 @@ def test_thinning_nodes_equals_the_pairwise_greedy_pass():
     got = thin_nodes(ids, xy, 2.0, 24)
     assert [(n, p.tolist()) for n, p in got] == [(n, p.tolist()) for n, p in kept]
     assert thin_nodes(np.zeros(0, int), np.zeros((0, 2)), 2.0, 24) == []
+
+
+def test_the_planner_plans_on_and_converts_only_the_latest_grid_and_map_as_they_were_sent():
+    """The planner keeps the latest OCCUPANCY_GRID and SEMANTIC_MAP and makes
+    the planning grid and the belief from them only when a decision reads
+    them: what it then reads equals planning_grid and belief_from_msg of the
+    last message of each, made on arrival."""
+    from procs import channels
+    from procs.planner.belief import belief_from_msg, belief_to_msg
+    from procs.planner.process import Planner
+    from procs.planner.truemap import Frame, true_belief, true_grid_msg
+    from procs.runtime import Composition
+    from sim.world import load_world
+
+    world = load_world("paper_office")
+    frame = Frame.of(world.start)
+    grids, maps = [], []
+    for k in range(3):
+        g = true_grid_msg(world, frame)
+        cells = np.asarray(g.cells, np.int8).reshape(g.height, g.width)
+        cells[:, : 20 * (2 - k)] = -1                  # less unknown in each newer grid
+        g.cells = cells.ravel().tolist()
+        grids.append(g)
+        b = true_belief(world, frame, utime=k)
+        b.samples[0].weight = 0.5 + 0.1 * k
+        maps.append(belief_to_msg(b))
+    with Composition() as comp:
+        planner = comp.add(Planner)
+        probe = comp.bus("probe")
+        for g, m in zip(grids, maps):
+            probe.publish(channels.OCCUPANCY_GRID, g)
+            probe.publish(channels.SEMANTIC_MAP, m)
+            comp.drain()
+        f = planner.follower
+        last = grids[-1]
+        cells = np.asarray(last.cells, np.int8).reshape(last.height, last.width)
+        expected = planning_grid(cells, last.resolution, (last.origin_x, last.origin_y),
+                                 inflation_m=f.params.inflation_m, plan_resolution=f.params.plan_resolution,
+                                 pad_m=f.params.pad_m, unknown_cost=f.params.unknown_cost)
+        grid = f.grid
+        assert grid is f.grid                          # made once
+        assert grid.resolution == expected.resolution and np.array_equal(grid.origin, expected.origin)
+        assert np.array_equal(grid.blocked, expected.blocked) and np.array_equal(grid.unknown, expected.unknown)
+        assert (grid.graph != expected.graph).nnz == 0
+        sent = type(maps[-1]).decode(maps[-1].encode())
+        assert f.belief is f.belief
+        assert belief_to_msg(f.belief).encode() == belief_to_msg(belief_from_msg(sent)).encode()
+        assert f.belief.samples[0].weight == 0.7

@@ -40,14 +40,16 @@ class LanguageProcess(Process):
         self.method, self.k = method, k
         self.min_interval_us = int(min_interval_s * 1e6)
         self.tolerance = tolerance
-        self.ctx = MapContext()
+        self._ctx = MapContext()
+        self._map = None             # the latest SEMANTIC_MAP, until ctx is made from it
         self.command = None          # (nl_command_t, Understanding)
         self.published = None        # last behaviour distribution sent
         self.last_ground_us = -10 ** 18
+        self.grounded_on = None      # the map context of the last re-grounding
         self.map_dirty = False
         self.commands = 0
         self.subscribe(channels.NL_COMMAND, self.on_command)
-        self.subscribe(channels.SEMANTIC_MAP, self.on_map)
+        self.subscribe(channels.SEMANTIC_MAP, self.on_map, readonly=True)
         self.every(0.1, self.flush)
 
     @classmethod
@@ -86,12 +88,21 @@ class LanguageProcess(Process):
         self.publish(channels.LANGUAGE_ANNOTATIONS, ann)
         self.published = None
         self.map_dirty = False
+        self.grounded_on = None
         self._publish_behaviours(u.behaviours)
         status, text = respond(u, self.ctx)
         self._say(msg.id, status, text)
 
+    @property
+    def ctx(self) -> MapContext:
+        """The latest map's context, made when first read: maps come at 2 Hz,
+        re-groundings at most once per min_interval."""
+        if self._map is not None:
+            self._ctx, self._map = context_from_semantic_map(self._map), None
+        return self._ctx
+
     def on_map(self, channel, msg):
-        self.ctx = context_from_semantic_map(msg)
+        self._map = msg
         self.map_dirty = True
         self.flush()
 
@@ -106,6 +117,10 @@ class LanguageProcess(Process):
         if self.command is None or self.command[1].parse is None:
             return
         self.last_ground_us = now
+        if self.ctx == self.grounded_on:
+            # the same behaviours as last time, which were published then if they had changed
+            return
+        self.grounded_on = self.ctx
         new, _ = self.model.behaviours(self.command[1].parse.tree, self.ctx, self.method, self.k)
         if _changed(self.published, new, self.tolerance):
             self.command[1].behaviours = new

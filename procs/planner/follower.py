@@ -98,10 +98,11 @@ class Follower:
         self.control_params = control or ControlParams()
         #: on_decision(follower, record) -> index to execute or None (DAgger's expert hook)
         self.on_decision = on_decision
-        self.grid: PlanningGrid | None = None
+        self._grid: PlanningGrid | None = None
         self._grid_key, self._grid_cells = None, None
         self.frontiers = np.zeros((0, 2))
-        self.belief: Belief | None = None
+        self._belief: Belief | None = None
+        self._make_belief = None
         self.pose = None
         self.obstacles = np.zeros((0, 2))
         self.memory = ObstacleMemory()
@@ -133,17 +134,36 @@ class Follower:
         self.message = ""
 
     def set_grid(self, cells, resolution, origin, frontiers=()) -> None:
+        """The latest occupancy grid; planned on when a decision first needs it
+        (grids come at 1 Hz, decisions every few seconds)."""
         self.frontiers = np.asarray(frontiers, float).reshape(-1, 2)
         key = (float(resolution), tuple(np.asarray(origin, float)), np.shape(cells))
-        if self.grid is not None and key == self._grid_key and np.array_equal(cells, self._grid_cells):
+        if self._grid_cells is not None and key == self._grid_key and np.array_equal(cells, self._grid_cells):
             return      # the same grid again (the known map's, or no new scans): keep its caches
-        self._grid_key, self._grid_cells = key, np.array(cells, copy=True)
-        self.grid = planning_grid(cells, resolution, origin, inflation_m=self.params.inflation_m,
-                                  plan_resolution=self.params.plan_resolution,
-                                  pad_m=self.params.pad_m, unknown_cost=self.params.unknown_cost)
+        self._grid_key, self._grid_cells, self._grid = key, np.array(cells, copy=True), None
 
-    def set_belief(self, belief: Belief) -> None:
-        self.belief = belief
+    @property
+    def grid(self) -> PlanningGrid | None:
+        if self._grid is None and self._grid_cells is not None:
+            resolution, origin, _ = self._grid_key
+            self._grid = planning_grid(self._grid_cells, resolution, origin, inflation_m=self.params.inflation_m,
+                                       plan_resolution=self.params.plan_resolution,
+                                       pad_m=self.params.pad_m, unknown_cost=self.params.unknown_cost)
+        return self._grid
+
+    def set_belief(self, belief) -> None:
+        """The latest map distribution: a Belief, or a function that makes one,
+        called once when a decision first reads it."""
+        if callable(belief):
+            self._belief, self._make_belief = None, belief
+        else:
+            self._belief, self._make_belief = belief, None
+
+    @property
+    def belief(self) -> Belief | None:
+        if self._make_belief is not None:
+            self._belief, self._make_belief = self._make_belief(), None
+        return self._belief
 
     def set_pose(self, x, y, yaw) -> None:
         if self.pose is not None and self.state == FOLLOWING:
@@ -174,7 +194,8 @@ class Follower:
     # -- deciding ------------------------------------------------------------------
     @property
     def ready(self) -> bool:
-        return self.grid is not None and self.belief is not None and self.pose is not None
+        return self._grid_cells is not None and (self._belief is not None or self._make_belief is not None) \
+            and self.pose is not None
 
     def current_step(self):
         return self.behaviour.steps[self.step] if self.behaviour else None
@@ -244,14 +265,17 @@ class Follower:
             return None
         if step.action == "turn":
             return None
+        # made here if this is the first decision to read them, but not timed in decision_ms,
+        # which stays the decision's own time, as when they were made on arrival
+        grid, belief = self.grid, self.belief
         t0 = time.perf_counter()
         chair_xy = self.pose[:2]
-        src = nearest_free_cell(self.grid, chair_xy)
+        src = nearest_free_cell(grid, chair_xy)
         if src is None:
             self._finish(FAILED, "the chair is boxed in on the occupancy grid")
             return None
-        field = distances_from(self.grid, src)
-        every = action_set(self.belief, field, chair_xy, self.frontiers, self.params.actions)
+        field = distances_from(grid, src)
+        every = action_set(belief, field, chair_xy, self.frontiers, self.params.actions)
         actions = self._reachable(every, now_s)
         choice = self._choose(actions, step, chair_xy)
         if choice is None and len(actions) < len(every):

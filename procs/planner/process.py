@@ -37,7 +37,7 @@ class Planner(Process):
                                  on_decision=on_decision)
         self.lidar_mounts = {ch: spec["lidars"][ch] for ch in channels.LIDARS if ch in spec["lidars"]}
         self._reported = None
-        self.subscribe(channels.SEMANTIC_MAP, self.on_map)
+        self.subscribe(channels.SEMANTIC_MAP, self.on_map, readonly=True)
         self.subscribe(channels.OCCUPANCY_GRID, self.on_grid)
         self.subscribe(channels.BEHAVIORS, self.on_behaviors)
         self.subscribe(channels.POSE, self.on_pose)
@@ -62,10 +62,10 @@ class Planner(Process):
 
     # -- inputs: a bad message raises ValueError, which the bus counts and reports --
     def on_map(self, channel, msg):
-        belief = belief_from_msg(msg)
-        if not belief.samples:
+        if not msg.particles:
             raise ValueError("semantic map without particles")
-        self.follower.set_belief(belief)
+        # converted only if a decision reads it: maps come at 2 Hz, decisions every few seconds
+        self.follower.set_belief(lambda: belief_from_msg(msg))
 
     def on_grid(self, channel, msg):
         if msg.width <= 0 or msg.height <= 0 or msg.size != msg.width * msg.height \

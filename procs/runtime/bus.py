@@ -45,19 +45,23 @@ class Bus:
         self._closed = False
 
     # -- receiving ---------------------------------------------------------
-    def subscribe(self, channel: str, handler, msg_type=None):
+    def subscribe(self, channel: str, handler, msg_type=None, readonly: bool = False):
         """Call handler(channel, msg) with each decoded message on channel.
 
         msg_type defaults to the channel's type in procs/channels.py; give it
         explicitly for a regex channel or one not in the table.
+        readonly: the handler never changes msg (nor keeps it to change later),
+        so on a composition's queue it may get the copy other such handlers get.
         """
         msg_type = msg_type or channels.type_of(channel)
+        shared = getattr(self.lc, "shared_decoder", None) if readonly else None
+        decode = shared(msg_type) if shared is not None else msg_type.decode
 
         def on_raw(chan, data):
             self.stats.msgs_in += 1
             self.stats.per_channel_in[chan] += 1
             try:
-                msg = msg_type.decode(data)
+                msg = decode(data)
             except Exception as exc:  # ValueError on fingerprint, struct.error on truncation
                 self.stats.decode_errors += 1
                 self.report_error(chan, f"decode as {msg_type.__name__}: {exc}")

@@ -30,12 +30,17 @@ class LocalLCM:
     passes every message through a pipe, a write, a select and a read
     system call (10 us here), more than most handlers take. Nothing arrives
     from outside the thread, so there is nothing to wait for and no file
-    descriptor to select on."""
+    descriptor to select on.
+
+    The subscribers of one message that do not change it share one decoded
+    copy (shared_decoder): the mapper's SEMANTIC_MAP took 33 ms to decode,
+    once for the planner and once again for the language process."""
 
     def __init__(self):
         self._subs = []                        # in subscription order
         self._matching = {}                    # channel -> its subscriptions, kept as LCM keeps them
         self._queue = collections.deque()      # (channel, data) in publish order
+        self._decoded = {}                     # msg_type -> (data, decoded) of the message being delivered
 
     def subscribe(self, channel: str, handler) -> _Subscription:
         """handler(channel, data) for every message on a channel matching the regex channel."""
@@ -71,6 +76,18 @@ class LocalLCM:
             subs = self._matching[channel] = [sub for sub in self._subs if sub.regex.search(channel)]
         return subs
 
+    def shared_decoder(self, msg_type):
+        """msg_type.decode, decoding each delivered message once for all who
+        call it: a handler given the result must not change it."""
+        decoded = self._decoded
+
+        def decode(data):
+            seen = decoded.get(msg_type)
+            if seen is None or seen[0] is not data:
+                seen = decoded[msg_type] = (data, msg_type.decode(data))
+            return seen[1]
+        return decode
+
     def publish(self, channel: str, data) -> None:
         if self._handlers(channel):
             self._queue.append((channel, data if type(data) is bytes else bytes(data)))
@@ -88,6 +105,7 @@ class LocalLCM:
                 if sub.active:
                     sub.handler(channel, data)
         finally:
+            self._decoded.clear()
             for sub in subs:
                 sub.scheduled = False
             for sub in reversed(subs):      # LCM removes the dropped ones last first

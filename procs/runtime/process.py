@@ -51,9 +51,10 @@ class Process:
         self.every(self.status_period_s, self.publish_status, name="status")
 
     # -- wiring --------------------------------------------------------------
-    def subscribe(self, channel: str, handler, msg_type=None):
-        """handler(channel, msg); decode and handler errors are counted by the bus."""
-        return self.bus.subscribe(channel, self._charged(handler), msg_type)
+    def subscribe(self, channel: str, handler, msg_type=None, readonly: bool = False):
+        """handler(channel, msg); decode and handler errors are counted by the bus.
+        readonly: see Bus.subscribe."""
+        return self.bus.subscribe(channel, self._charged(handler), msg_type, readonly)
 
     def publish(self, channel: str, msg) -> None:
         self.bus.publish(channel, msg)
