@@ -163,3 +163,39 @@ def test_the_hallway_reaches_as_far_as_the_lidar_saw_it_free(run):
         hall = next(r for r in m.particles[0].regions if r.observed and r.region_type == "hallway")
         ends.append(max(local_to_world(world, c)[0] for c in hall.extent) - pose[0])
     assert ends and min(ends) >= 9.0, ends
+
+
+def test_the_hallway_keeps_within_its_walls_across(run):
+    """A node in the office's doorway would pad the hallway's box 0.75 m into
+    the rooms; the walls the LIDAR sees across it bound it (within odometry's
+    drift), so the rooms seen through their doors have space beside it."""
+    world, maps, _, _, _ = run
+    widths = []
+    for m, pose in maps:
+        if pose is None or world.region_at(*pose[:2]).id != "hall_1" or pose[0] < 4.0:
+            continue
+        hall = next(r for r in m.particles[0].regions if r.observed and r.region_type == "hallway")
+        ys = [local_to_world(world, c)[1] for c in hall.extent]
+        widths.append((min(ys), max(ys)))
+    assert len(widths) > 20
+    assert min(lo for lo, _ in widths) >= -0.25 and max(hi for _, hi in widths) <= 2.65, widths
+
+
+def test_each_room_seen_lies_in_its_room(run):
+    """Rooms seen from the hallway by a tag on their far wall or on a side wall
+    beside the door: one region per room, each box mostly in its room."""
+    world, maps, _, _, _ = run
+    best = max(maps[-1][0].particles, key=lambda p: p.weight)
+    rooms = []
+    for r in best.regions:
+        if not r.observed or r.region_type == "hallway":
+            continue
+        corners = np.array([local_to_world(world, c) for c in r.extent])
+        u, v = np.meshgrid(np.linspace(0.05, 0.95, 10), np.linspace(0.05, 0.95, 10))
+        pts = corners[0] + u.reshape(-1, 1) * (corners[1] - corners[0]) + v.reshape(-1, 1) * (corners[3] - corners[0])
+        where = [world.region_at(*p) for p in pts]
+        room = max({w.id for w in where if w is not None}, key=lambda i: sum(w is not None and w.id == i for w in where))
+        share = sum(w is not None and w.id == room for w in where) / len(pts)
+        assert world.region_by_id(room).type == r.region_type and share >= 0.6, (r.region_type, room, share)
+        rooms.append(room)
+    assert len(rooms) == len(set(rooms)) and len(rooms) >= 6, rooms

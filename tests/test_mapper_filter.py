@@ -78,16 +78,19 @@ def test_before_the_hallway_is_seen_particles_hypothesise_a_kitchen_down_a_hallw
 
 
 def test_in_the_hallway_the_kitchen_lies_along_it(model, drive):
+    """Placed or grounded: a particle's kitchen is its hypothesis, or the
+    observed region it was grounded to."""
     fractions = []
 
     def check(f, step):
         if step.region_id == "hall_1" and step.pose[0] >= 4.0:
             w = f.weights()
             k = next(i for i, s in enumerate(f.slots) if s.symbol == "kitchen(down(hallway))" and s.role == "figure")
-            alive = f.alive[:, k]
-            if alive.any():     # once the kitchen is seen, every particle may have grounded it
-                ok = alive & along_hallway(f.hc[:, k])
-                fractions.append(w[ok].sum() / w[alive].sum())
+            where = f.hc[:, k].copy()
+            for i in np.flatnonzero(~f.alive[:, k] & (f.grounded_to[:, k] >= 0)):
+                where[i] = f.topo.regions[int(f.grounded_to[i, k])].center
+            placed = f.alive[:, k] | (f.grounded_to[:, k] >= 0)
+            fractions.append(w[placed & along_hallway(where)].sum() / w[placed].sum())
 
     run(model, drive, on_step=check, stop=lambda s: s.region_id == "kitchen_1")
     assert len(fractions) > 40

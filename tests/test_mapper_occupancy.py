@@ -8,7 +8,7 @@ from mapper_drive import PAPER_OFFICE_ROUTE, paper_office, route_poses
 from procs.chairspec import load_chair_spec
 from procs.mapper.geometry import signed_distance
 from procs.mapper.messages import grid_message
-from procs.mapper.occupancy import GridParams, OccupancyGrid, dominant_orientation, scan_endpoints
+from procs.mapper.occupancy import GridParams, OccupancyGrid, corridor_walls, dominant_orientation, scan_endpoints
 from procs.mapper.topology import ObservedTopology
 from sim.raycast2d import SegmentCaster, solid_outlines
 
@@ -204,6 +204,16 @@ def test_a_free_run_goes_down_the_hallway_past_its_doors_and_stops_at_walls(mapp
     west = grid.free_run((2.0, 1.2), np.pi, 30.0)
     assert 1.5 <= west <= 2.1, west
     assert grid.free_run((3.2, 1.2), np.pi / 2, 30.0) < 1.3
+
+
+def test_a_corridor_s_walls_across_are_where_the_lidar_saw_them(mapped):
+    """Between doors, the hallway's two walls (y = 0 and 2.4, less the LIDAR's
+    wall thickness); at x = 2, between the office's and the bathroom's doors,
+    no wall within 3 m either way."""
+    _, grid, _ = mapped
+    north, south = corridor_walls(grid, (3.2, 1.2), 0.0)
+    assert north == pytest.approx((3.2, 2.35), abs=0.12) and south == pytest.approx((3.2, 0.05), abs=0.12)
+    assert np.isnan(corridor_walls(grid, (2.0, 1.2), 0.0)).all()
 
 
 def test_a_free_run_stops_where_the_space_opens_on_both_sides():

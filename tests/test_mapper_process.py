@@ -17,6 +17,8 @@ from mapper_drive import PAPER_OFFICE_ROUTE, observe_drive, paper_office, rooms_
 from procs import channels
 from procs.mapper.process import Mapper
 from procs.mapper.symbols import hypothesis_id
+from procs.observer.tag_pose import face_normal_xy
+from procs.observer.transforms import matrix_to_quat
 from procs.runtime import Composition
 from sim.raycast2d import SegmentCaster, solid_outlines
 from test_mapper_occupancy import scans_at
@@ -38,16 +40,33 @@ def lidar_msgs(utime, caster, pose):
 
 
 def tags_msg(utime, step):
+    """What the observer detects at the step: the tags supporting the chair's
+    region and those it sees of others, each facing the way its face looks."""
     m = tag_detection_list_t()
     m.utime, m.source, m.chair_pose = utime, "sim_geometry", list(step.pose)
-    for tid, (x, y) in step.support.items():
+    seen = {tid: (rtype, (x, y)) for tid, rtype, x, y in step.seen}
+    for tid, (rtype, (x, y)) in {**{t: (step.region_type, xy) for t, xy in step.support.items()}, **seen}.items():
         d = tag_detection_t()
-        d.id, d.tag_type, d.camera = tid, step.region_type, channels.CAMERA_CENTER
+        d.id, d.tag_type, d.camera = tid, rtype, channels.CAMERA_CENTER
         d.pos_world = [x, y, 1.2]
-        d.orientation_world = d.orientation_camera = [1.0, 0.0, 0.0, 0.0]
+        d.orientation_world = d.orientation_camera = [float(q) for q in facing_quat(step.facing[tid])]
         m.detections.append(d)
     m.ndetections = len(m.detections)
     return m
+
+
+def facing_quat(facing) -> np.ndarray:
+    """A wall tag's orientation (tag to world) whose face looks along facing
+    (xy): its z axis into the wall, its y axis down, as the observer gives it."""
+    fx, fy = facing
+    R = np.array([[-fy, 0.0, -fx], [fx, 0.0, -fy], [0.0, -1.0, 0.0]])
+    return matrix_to_quat(R)
+
+
+def test_a_drive_tag_s_orientation_faces_the_way_its_tag_looks():
+    for yaw in np.radians([0.0, 90.0, 180.0, -90.0, 30.0]):
+        facing = (np.cos(yaw), np.sin(yaw))
+        assert face_normal_xy(facing_quat(facing)) == pytest.approx(facing, abs=1e-9)
 
 
 def region_msg(utime, step):

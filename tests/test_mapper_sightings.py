@@ -10,7 +10,7 @@ from procs.mapper.filter import FilterParams, SemanticMapFilter
 from procs.mapper.geometry import box_gap, overlap_share, signed_distance
 from procs.mapper.messages import semantic_map_message
 from procs.mapper.symbols import HYPOTHESIS_ID_BASE
-from procs.mapper.topology import SIGHTED_ID_BASE, sighted_box
+from procs.mapper.topology import SIGHTED_ID_BASE, ObservedTopology, sighted_box
 
 KITCHEN = (20.0, 24.0, 2.4, 7.4)     # the true kitchen of paper_office: x0, x1, y0, y1
 
@@ -157,3 +157,38 @@ def test_a_room_seen_through_its_door_takes_weight_from_the_hypotheses_on_it(mod
     change = f.weights() / before
     p = f.params
     assert np.allclose(change / change[share == 0].mean(), 1.0 - share * p.v_max * 0.9 * (1.0 - p.epsilon))
+
+
+def test_a_side_wall_tag_s_room_reaches_from_the_tag_to_the_corridor():
+    """A tag on a room's side wall, 1 m in from the corridor, seen at a slant
+    through the door: the box keeps its whole depth in front of the tag and
+    only its extent towards the corridor is cut, to the corridor's wall."""
+    hall = (np.array([12.0, 1.2]), 0.0, np.array([12.0, 1.2]))       # y from 0 to 2.4
+    center, angle, half = sighted_box((7.95, 3.4), (5.0, 1.2), (2.25, 2.0), 0.0, hall, 0.3, 0.25,
+                                      facing=(-1.0, 0.0))
+    ex, ey = _extent(angle, half)
+    xs, ys = [center[0] - ex, center[0] + ex], [center[1] - ey, center[1] + ey]
+    assert xs == pytest.approx([3.95, 7.95])                            # the whole depth, west of the tag
+    assert ys[1] == pytest.approx(3.4 + 2.25) and 2.4 <= ys[0] <= 2.55  # from the corridor's wall up
+
+
+def _extent(angle, half):
+    """Half extents along x and y of a box along the axes."""
+    return np.abs(np.cos(angle)) * half[0] + np.abs(np.sin(angle)) * half[1], \
+        np.abs(np.sin(angle)) * half[0] + np.abs(np.cos(angle)) * half[1]
+
+
+def test_a_tag_facing_away_from_a_room_of_its_type_is_another_room():
+    """Two offices share a wall; a tag on the neighbour's side of it, 0.1 m
+    from the visited office, faces away from it: a new office. A tag on the
+    visited office's own wall facing into it is of it."""
+    topo = ObservedTopology()
+    topo.set_wall_axis(0.0)
+    for i, y in enumerate((5.0, 4.25, 3.5)):
+        topo.add_node(2.0, y, -np.pi / 2, "office", i == 0, {})
+    office = topo.current_region
+    new = topo.add_sighted(48, "office", (4.05, 3.4), (2.0, 3.5), (2.25, 2.0), facing=(1.0, 0.0))
+    assert new is not None and new != office
+    assert topo.regions[new].center[0] > 4.05
+    assert topo.add_sighted(45, "office", (3.95, 3.4), (2.0, 3.5), (2.25, 2.0), facing=(-1.0, 0.0)) is None
+    assert set(topo.regions) == {office, new}

@@ -297,13 +297,14 @@ class SemanticMapFilter:
         self._normalise_and_resample()
         return nid
 
-    def extend_region(self, rid: int, points) -> None:
-        """The LIDAR saw observed region rid free to points (N, 2): its box
-        grows to them (ObservedTopology.extend), and the constraints touching
-        it are re-evaluated as when the chair's nodes grow it (the
+    def extend_region(self, rid: int, points, walls=None) -> None:
+        """The LIDAR saw observed region rid free to points (N, 2), and its
+        walls across at walls (2, 2) (or None): its box grows to the points and
+        keeps within the walls (ObservedTopology.extend), and the constraints
+        touching it are re-evaluated as when the chair's nodes grow it (the
         no-transition branch): "the kitchen down the hallway" may lie along
         all the hallway the chair has seen, not only the part it drove."""
-        if self.topo.extend(rid, points):
+        if self.topo.extend(rid, points, walls):
             self._region_changed(rid, False)
 
     def add_sightings(self, sightings: list[tuple[int, str, float, float]], confidence: float,

@@ -166,11 +166,13 @@ class OccupancyGrid:
         return self._orientation
 
     def free_run(self, start, direction: float, max_m: float, open_side_m: float = 3.0,
-                 open_run_m: float = 2.0) -> float:
+                 open_run_m: float | None = 2.0) -> float:
         """How far (m) the grid is seen free from start along direction (rad):
         to the first cell not known free, or to where the space opens on both
         sides (no wall within open_side_m either side for more than open_run_m:
-        a junction or a hall, not the doors of a corridor, which are narrower)."""
+        a junction or a hall, not the doors of a corridor, which are narrower;
+        open_run_m None: not checked, as across a corridor, whose own length
+        is open on both sides)."""
         p = self.params
         res = p.resolution_m
         d = np.array([np.cos(direction), np.sin(direction)])
@@ -181,6 +183,8 @@ class OccupancyGrid:
         free = self._free_at(line)
         blocked = np.flatnonzero(~free)
         end = blocked[0] if len(blocked) else len(along)
+        if open_run_m is None:
+            return float(along[end - 1]) if end > 0 else 0.0
         offset = side[None, :, None] * n_side                      # (1, S, 2): across the run
         open_both = self._free_at(line[:end, None, :] + offset).all(axis=1) & \
             self._free_at(line[:end, None, :] - offset).all(axis=1)
@@ -248,3 +252,17 @@ def corridor_reach(grid: OccupancyGrid, xy, angle: float, max_m: float) -> np.nd
     d = np.array([np.cos(angle), np.sin(angle)])
     return np.array([xy + sign * grid.free_run(xy, angle + (0.0 if sign > 0 else np.pi), max_m) * d
                      for sign in (1.0, -1.0)])
+
+
+def corridor_walls(grid: OccupancyGrid, xy, angle: float, max_m: float = 3.0) -> np.ndarray:
+    """(2, 2): the points grid.free_run reaches from xy both ways across a
+    corridor whose long axis is angle (rad): its walls; NaN for a side where
+    the run reaches max_m (a door or a junction there, no wall seen)."""
+    xy = np.asarray(xy, float)
+    n = np.array([-np.sin(angle), np.cos(angle)])
+    out = np.full((2, 2), np.nan)
+    for i, sign in enumerate((1.0, -1.0)):
+        run = grid.free_run(xy, angle + sign * np.pi / 2, max_m, open_run_m=None)
+        if run < max_m - 1.5 * grid.params.resolution_m:   # free_run's last step is max_m less a cell
+            out[i] = xy + sign * run * n
+    return out

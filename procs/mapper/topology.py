@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import wrap_angle
-from .geometry import box_from_points, box_gap, rotate, signed_distance, to_box_frame
+from .geometry import box_from_points, box_gap, overlap_share, rotate, signed_distance, to_box_frame
 
 #: a sighted region's id is SIGHTED_ID_BASE + its order of sighting (0, 1, ...): above
 #: any node id (a node every 0.75 m: 375 km of driving) and below the hypotheses' 10^6
@@ -33,15 +33,31 @@ class ObservedRegion:
     half: np.ndarray = None
     axis: float | None = None    # the wall direction its box was fitted to (None: none known)
     reach: list = field(default_factory=list)    # the farthest points the LIDAR saw it free to
+    walls: list = field(default_factory=list)    # per node of a corridor: (long axis, (2, 2) its walls across; NaN: none)
 
     def refit(self, pad: float, axis: float | None) -> None:
         """Box of its samples: nodes reach pad metres past themselves, wall
         tags and the reach none; its sides along axis (the building's wall
-        direction) when known."""
+        direction) when known. A corridor's box is then no wider than the
+        walls seen across it (on each side of its centre line, the median
+        over its nodes): a node in a doorway would pad it into the room,
+        where a room seen through the door then has no space."""
         self.axis = axis
         pts = self.points + self.reach
         pads = np.where(self.on_wall + [True] * len(self.reach), 0.05, pad)
         self.center, self.angle, self.half = box_from_points(np.array(pts), pads, axis)
+        if not self.walls:
+            return
+        n = np.array([-np.sin(self.angle), np.cos(self.angle)])
+        walls = [pts for angle, pts in self.walls if abs(np.sin(angle - self.angle)) < 0.2]   # across this box
+        if not walls:
+            return
+        off = ((np.array(walls) - self.center) @ n).ravel()          # NaN: none seen
+        below, above = off[off < 0.0], off[off > 0.0]
+        lo = max(-self.half[1], float(np.median(below))) if len(below) else -self.half[1]
+        hi = min(self.half[1], float(np.median(above))) if len(above) else self.half[1]
+        self.center = self.center + (lo + hi) / 2 * n
+        self.half = np.array([self.half[0], (hi - lo) / 2])
 
 
 @dataclass
@@ -51,7 +67,8 @@ class TopologyParams:
     region_pad_m: float = 0.75       # a region's box reaches this far past its nodes (not its wall tags)
     revisit_margin_m: float = 0.5    # a transition into a visited region's box joins it
     tag_reach_m: float = 8.0         # wall tags farther than this from the chair are not used
-    sighting_join_m: float = 1.5     # a sighted tag this close to a region of its type is of that region
+    sighting_join_m: float = 1.5     # a sighted tag this close to a region of its type in front of it is of it
+    sighting_join_share: float = 0.25  # ... or one whose box shares this much of either's area with its box
     sighting_clear_m: float = 0.3    # a sighted region's box stays this far from the chair
     sighting_min_scale: float = 0.25  # ... clipped at most to this fraction of its chair-side extent
 
@@ -155,18 +172,22 @@ class ObservedTopology:
         self.node_region.append(region.id)
         return nid, region.id, new
 
-    def extend(self, rid: int, points) -> bool:
+    def extend(self, rid: int, points, walls=None) -> bool:
         """Points (N, 2) the LIDAR saw region rid, the one the chair is in,
         free to (its corridor seen along its length before the chair drives
         it): the region keeps the farthest one at each end of its long axis,
         and its box grows to them, along the walls as add_node refits it.
-        Returns whether the box grew."""
+        walls (2, 2): the corridor's two walls across from the chair's node,
+        measured across its box's long axis now (ObservedRegion.refit).
+        Returns whether the box changed."""
         region = self.regions[rid]
         axis = np.array([np.cos(region.angle), np.sin(region.angle)])
         pts = np.asarray(region.reach + [tuple(q) for q in np.asarray(points, float)], float).reshape(-1, 2)
         along = (pts - region.center) @ axis
         old = (region.center.copy(), region.half.copy())
         region.reach = [tuple(pts[int(np.argmin(along))]), tuple(pts[int(np.argmax(along))])]
+        if walls is not None:
+            region.walls.append((region.angle, np.asarray(walls, float)))
         region.refit(self.params.region_pad_m, self.wall_axis)
         return not (np.allclose(old[0], region.center) and np.allclose(old[1], region.half))
 
@@ -174,30 +195,37 @@ class ObservedTopology:
         """A region seen but not entered, from one of its tags: a box of half
         extents half (long, short) in front of the tag (sighted_box: on the
         side facing looks to, or the chair's), unless the tag is of a region
-        of its type already in the map (one of its tags, within
-        sighting_join_m of its box, or the box would overlap it: then a
-        region only sighted takes the tag as a wall sample for when it is
-        entered). Returns the new region's id, or
-        None (the tag made or joined one before, it is of a region known, or
-        there is no room for the box: then it is tried again at its next
-        sighting)."""
+        of its type already in the map: one of its tags, or a region in
+        front of the tag (its centre on the side the tag faces: a tag on the
+        far side of a room's wall, facing the next room of the same type, is
+        not of it) within sighting_join_m of it, or sharing at least
+        sighting_join_share of either's area with the box; then a region only
+        sighted takes the tag as a wall sample for when it is entered.
+        Returns the new region's id, or None (the tag made or joined one
+        before, it is of a region known, or there is no room for the box:
+        then it is tried again at its next sighting)."""
         if tag_id in self.sighted_tags:
             return None
         p = self.params
         tag = np.asarray(tag_xy, float)
+        front = _front_of(tag, chair_xy, facing)
+        if front is None:
+            return None
         same = [r for r in (self.regions[k] for k in sorted(self.regions)) if r.type == region_type]
-        for r in same:
+        ahead = [r for r in same if tag_id in r.tag_ids or float((r.center - tag) @ front) > 0.0]
+        for r in ahead:
             if tag_id in r.tag_ids or signed_distance(tag, r.center, r.angle, r.half) <= p.sighting_join_m:
                 self._take_tag(r, tag_id, tag)
                 return None
         cur = self.regions.get(self.current_region)
         box = sighted_box(tag, chair_xy, half, self.wall_axis,
                           None if cur is None else (cur.center, cur.angle, cur.half),
-                          p.sighting_clear_m, p.sighting_min_scale, facing=facing)
+                          p.sighting_clear_m, p.sighting_min_scale, facing=front)
         if box is None:
             return None
-        for r in same:
-            if _overlap(box, (r.center, r.angle, r.half)):
+        for r in ahead:
+            if max(overlap_share(*box, r.center, r.angle, r.half),
+                   overlap_share(r.center, r.angle, r.half, *box)) >= p.sighting_join_share:
                 self._take_tag(r, tag_id, tag)
                 return None
         self.sighted_tags.add(tag_id)
@@ -241,11 +269,6 @@ class ObservedTopology:
         return 0.2 + 0.01 * self.path_length_m
 
 
-def _overlap(a, b) -> bool:
-    """Whether boxes a and b (center, angle, half) overlap (either's samples inside the other)."""
-    return bool(min(box_gap(*a, *b), box_gap(*b, *a)) < 0.0)
-
-
 def sighted_box(tag_xy, chair_xy, half, axis: float | None, keep_out, clear_m: float,
                 min_scale: float, steps: int = 16, facing=None):
     """The box of a room seen through its door from one of its tags. A tag is
@@ -255,28 +278,22 @@ def sighted_box(tag_xy, chair_xy, half, axis: float | None, keep_out, clear_m: f
     from the tag that way, the long side across it, along the building's
     wall direction axis (or its perpendicular) when known. A tag on a room's
     side wall, seen at a slant through the door, has the room beside it, not
-    between it and the chair. The box's extents on
-    the chair's side of the tag are then shrunk together (1 down to
-    min_scale, in steps) until it keeps clear_m from the chair and does not
-    overlap keep_out (the region the chair is in: center, angle, half; or
-    None). Returns (center, angle, half), or None if no scale fits."""
+    between it and the chair. The box's extents on the chair's side of the
+    tag, along each of its two axes, are then shrunk (each from 1 down to
+    min_scale, in steps; the largest box that fits is kept) until it keeps
+    clear_m from the chair and does not overlap keep_out (the region the
+    chair is in: center, angle, half; or None). Each on its own: a side-wall
+    tag's room reaches from the tag along the wall to the corridor, and
+    only that extent meets the corridor. Returns (center, angle, half), or
+    None if no scale fits."""
     tag, chair = np.asarray(tag_xy, float), np.asarray(chair_xy, float)
-    view = chair - tag
-    dist = float(np.hypot(*view))
-    if dist < 1e-6:
+    u = _front_of(tag, chair, facing)
+    if u is None:
         return None
-    u = view / dist if facing is None else np.asarray(facing, float) / np.hypot(*facing)
-    across = float(np.arctan2(u[1], u[0])) + np.pi / 2
-    if axis is not None:
-        options = np.array([axis, axis + np.pi / 2])
-        angle = float(options[np.argmin(np.abs(np.sin(options - across)))])
-    else:
-        angle = across
-    half = np.sort(np.asarray(half, float))[::-1]
-    local = to_box_frame(tag + half[1] * u, tag, angle)      # centre, tag at the origin
-    lo, hi = local - half, local + half
+    angle, (lo, hi) = _front_box(tag, u, half, axis)
     towards = to_box_frame(chair, tag, angle) > 0.0
-    s = np.linspace(1.0, min_scale, steps)[:, None]
+    s = np.linspace(1.0, min_scale, steps)
+    s = np.stack(np.meshgrid(s, s, indexing="ij"), axis=-1).reshape(-1, 2)   # (steps^2, 2): per axis
     lo_s, hi_s = np.where(towards, lo, lo * s), np.where(towards, hi * s, hi)
     centers = tag + rotate((lo_s + hi_s) / 2, angle)
     halves = (hi_s - lo_s) / 2
@@ -287,8 +304,30 @@ def sighted_box(tag_xy, chair_xy, half, axis: float | None, keep_out, clear_m: f
                          box_gap(kc, ka, kh, centers, angle, halves)) >= 0.0
     if not ok.any():
         return None
-    i = int(np.argmax(ok))
+    i = int(np.argmax(np.where(ok, halves.prod(axis=1), -1.0)))
     center, h = centers[i], halves[i]
     if h[1] > h[0]:
         h, angle = h[::-1].copy(), angle + np.pi / 2
     return center, float(np.arctan2(np.sin(angle), np.cos(angle))), h
+
+
+def _front_of(tag: np.ndarray, chair_xy, facing):
+    """The unit xy direction a tag's room lies in: facing (the way its face
+    looks), or without it the chair's side; None if the chair is on the tag."""
+    v = np.asarray(chair_xy, float) - tag if facing is None else np.asarray(facing, float)
+    n = float(np.hypot(*v))
+    return None if n < 1e-6 else v / n
+
+
+def _front_box(tag: np.ndarray, u: np.ndarray, half, axis: float | None):
+    """The unshrunk box of sighted_box in the frame of angle, tag at the
+    origin: (angle, (lo, hi)) with lo, hi the corners (2,)."""
+    across = float(np.arctan2(u[1], u[0])) + np.pi / 2
+    if axis is not None:
+        options = np.array([axis, axis + np.pi / 2])
+        angle = float(options[np.argmin(np.abs(np.sin(options - across)))])
+    else:
+        angle = across
+    half = np.sort(np.asarray(half, float))[::-1]
+    local = to_box_frame(tag + half[1] * u, tag, angle)
+    return angle, (local - half, local + half)

@@ -25,58 +25,80 @@ regions:
     tags:
       - {id: 40, at: [2.0, 7.35], yaw: -90}
       - {id: 41, at: [0.05, 4.5], yaw: 0}
+      - {id: 45, at: [3.95, 3.4], yaw: 180}
+      - {id: 46, at: [0.05, 3.4], yaw: 0}
   - id: office_2
     type: office
     polygon: [[4, 2.4], [8, 2.4], [8, 7.4], [4, 7.4]]
     tags:
       - {id: 42, at: [6.0, 7.35], yaw: -90}
+      - {id: 47, at: [7.95, 3.4], yaw: 180}
+      - {id: 48, at: [4.05, 3.4], yaw: 0}
   - id: conference_1
     type: conference_room
     polygon: [[8, 2.4], [13, 2.4], [13, 7.4], [8, 7.4]]
     tags:
       - {id: 120, at: [10.5, 7.35], yaw: -90}
+      - {id: 121, at: [12.95, 3.4], yaw: 180}
+      - {id: 122, at: [8.05, 3.4], yaw: 0}
   - id: copy_1
     type: copy_room
     polygon: [[13, 2.4], [16, 2.4], [16, 7.4], [13, 7.4]]
     tags:
       - {id: 260, at: [14.5, 7.35], yaw: -90}
+      - {id: 261, at: [15.95, 3.4], yaw: 180}
+      - {id: 262, at: [13.05, 3.4], yaw: 0}
   - id: office_3
     type: office
     polygon: [[16, 2.4], [20, 2.4], [20, 7.4], [16, 7.4]]
     tags:
       - {id: 43, at: [18.0, 7.35], yaw: -90}
+      - {id: 49, at: [19.95, 3.4], yaw: 180}
+      - {id: 50, at: [16.05, 3.4], yaw: 0}
   - id: kitchen_1
     type: kitchen
     polygon: [[20, 2.4], [24, 2.4], [24, 7.4], [20, 7.4]]
     tags:
       - {id: 0, at: [22.0, 7.35], yaw: -90}
       - {id: 1, at: [23.95, 4.5], yaw: 180}
+      - {id: 2, at: [23.95, 3.4], yaw: 180}
+      - {id: 3, at: [20.05, 3.4], yaw: 0}
   # south side
   - id: bathroom_1
     type: bathroom
     polygon: [[0, -5], [3, -5], [3, 0], [0, 0]]
     tags:
       - {id: 140, at: [1.5, -4.95], yaw: 90}
+      - {id: 141, at: [2.95, -1.0], yaw: 180}
+      - {id: 142, at: [0.05, -1.0], yaw: 0}
   - id: lab_1
     type: lab
     polygon: [[3, -5], [9, -5], [9, 0], [3, 0]]
     tags:
       - {id: 60, at: [6.0, -4.95], yaw: 90}
+      - {id: 61, at: [8.95, -1.0], yaw: 180}
+      - {id: 62, at: [3.05, -1.0], yaw: 0}
   - id: office_4
     type: office
     polygon: [[9, -5], [13, -5], [13, 0], [9, 0]]
     tags:
       - {id: 44, at: [11.0, -4.95], yaw: 90}
+      - {id: 51, at: [12.95, -1.0], yaw: 180}
+      - {id: 52, at: [9.05, -1.0], yaw: 0}
   - id: lounge_1
     type: lounge
     polygon: [[13, -5], [19, -5], [19, 0], [13, 0]]
     tags:
       - {id: 180, at: [16.0, -4.95], yaw: 90}
+      - {id: 181, at: [18.95, -1.0], yaw: 180}
+      - {id: 182, at: [13.05, -1.0], yaw: 0}
   - id: storage_1
     type: storage_room
     polygon: [[19, -5], [24, -5], [24, 0], [19, 0]]
     tags:
       - {id: 280, at: [21.5, -4.95], yaw: 90}
+      - {id: 281, at: [23.95, -1.0], yaw: 180}
+      - {id: 282, at: [19.05, -1.0], yaw: 0}
 openings:
   - {between: [office_1, hall_1], center: [2.0, 2.4], width: 1.2}
   - {between: [office_2, hall_1], center: [6.0, 2.4], width: 1.2}
