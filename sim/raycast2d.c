@@ -196,37 +196,85 @@ void noisy_scan(const double *seg, int64_t m, double ox, double oy, double angle
     }
 }
 
-/* 1 when the open segment p q', q' = q moved margin towards p, crosses a
-   segment (strictly inside p q', anywhere on the segment), else 0. */
-int sight_line_blocked(const double *seg, int64_t m, double px, double py, double qx, double qy, double margin)
+/* The segments binned on a grid of square cells, for sight lines: cell (i, j)
+   (column i from x0, row j from y0, inv_cell cells per metre) lists, in
+   start[j * cols + i] .. start[j * cols + i + 1] of items, every segment
+   whose bounding box, grown by GRID_PAD, reaches into it (sim/raycast2d.py
+   builds it). Whether a sight line is blocked is whether any segment crosses
+   it, whatever the order they are tried in, so trying only the segments of
+   the cells the line passes through gives the answer trying all gave: a
+   crossing the test finds lies within rounding (~1e-12 m) of both the line
+   and the segment, far inside GRID_PAD, so its cell is visited and lists
+   the segment. */
+struct seg_grid {
+    const double *seg;
+    int64_t m;
+    double x0, y0, inv_cell;
+    int64_t cols, rows;
+    const int32_t *start, *items;
+};
+
+static const double GRID_PAD = 1e-6;
+
+static int64_t grid_cell(double v, double v0, double inv_cell, int64_t count)
 {
+    const double c = floor((v - v0) * inv_cell);
+    return c < 0.0 ? 0 : (c > (double)(count - 1) ? count - 1 : (int64_t)c);
+}
+
+/* 1 when the open segment p q', q' = q moved margin towards p, crosses a
+   segment (strictly inside p q', anywhere on the segment), else 0. The
+   segments tried are those of the grid cells within GRID_PAD of the part of
+   p q' in each column of cells. */
+int sight_line_blocked(const struct seg_grid *g, double px, double py, double qx, double qy, double margin)
+{
+    const double *seg = g->seg;
     double dx = qx - px, dy = qy - py;
     const double len = fmax(hypot(dx, dy), 1e-12);
     dx -= dx / len * margin;
     dy -= dy / len * margin;
     const double lox = fmin(px, px + dx), hix = fmax(px, px + dx);
     const double loy = fmin(py, py + dy), hiy = fmax(py, py + dy);
-    for (int64_t k = 0; k < m; k++) {
-        const double ax = seg[4 * k], ay = seg[4 * k + 1], bx = seg[4 * k + 2], by = seg[4 * k + 3];
-        if (fmax(ax, bx) < lox || fmin(ax, bx) > hix || fmax(ay, by) < loy || fmin(ay, by) > hiy)
-            continue;
-        const double ex = bx - ax, ey = by - ay;
-        const double denom = dx * ey - dy * ex;
-        if (fabs(denom) <= 1e-12)
-            continue;
-        const double wx = ax - px, wy = ay - py;
-        const double s = (wx * ey - wy * ex) / denom;   /* along p q' */
-        const double u = (wx * dy - wy * dx) / denom;   /* along the segment */
-        if (s > 0.0 && s < 1.0 && u >= 0.0 && u <= 1.0)
-            return 1;
+    const double cell = 1.0 / g->inv_cell;
+    const int64_t i0 = grid_cell(lox - GRID_PAD, g->x0, g->inv_cell, g->cols);
+    const int64_t i1 = grid_cell(hix + GRID_PAD, g->x0, g->inv_cell, g->cols);
+    for (int64_t i = i0; i <= i1; i++) {
+        double ylo = loy, yhi = hiy;
+        if (dx != 0.0) {
+            /* the line's y over the column's x, widened by GRID_PAD in x: beyond the rounding of y */
+            const double xa = fmax(lox, g->x0 + (double)i * cell) - GRID_PAD;
+            const double xb = fmin(hix, g->x0 + (double)(i + 1) * cell) + GRID_PAD;
+            const double ya = py + (xa - px) * (dy / dx), yb = py + (xb - px) * (dy / dx);
+            ylo = fmax(fmin(ya, yb), loy);
+            yhi = fmin(fmax(ya, yb), hiy);
+        }
+        const int64_t j0 = grid_cell(ylo - GRID_PAD, g->y0, g->inv_cell, g->rows);
+        const int64_t j1 = grid_cell(yhi + GRID_PAD, g->y0, g->inv_cell, g->rows);
+        for (int64_t j = j0; j <= j1; j++) {
+            for (int32_t at = g->start[j * g->cols + i], end = g->start[j * g->cols + i + 1]; at < end; at++) {
+                const int64_t k = g->items[at];
+                const double ax = seg[4 * k], ay = seg[4 * k + 1], bx = seg[4 * k + 2], by = seg[4 * k + 3];
+                if (fmax(ax, bx) < lox || fmin(ax, bx) > hix || fmax(ay, by) < loy || fmin(ay, by) > hiy)
+                    continue;
+                const double ex = bx - ax, ey = by - ay;
+                const double denom = dx * ey - dy * ex;
+                if (fabs(denom) <= 1e-12)
+                    continue;
+                const double wx = ax - px, wy = ay - py;
+                const double s = (wx * ey - wy * ex) / denom;   /* along p q' */
+                const double u = (wx * dy - wy * dx) / denom;   /* along the segment */
+                if (s > 0.0 && s < 1.0 && u >= 0.0 && u <= 1.0)
+                    return 1;
+            }
+        }
     }
     return 0;
 }
 
 /* sight_line_blocked for n lines p_i q_i; p, q: rows (x, y). */
-void sight_blocked(const double *seg, int64_t m, const double *p, const double *q, int64_t n, double margin,
+void sight_blocked(const struct seg_grid *g, const double *p, const double *q, int64_t n, double margin,
                    uint8_t *blocked)
 {
     for (int64_t i = 0; i < n; i++)
-        blocked[i] = (uint8_t)sight_line_blocked(seg, m, p[2 * i], p[2 * i + 1], q[2 * i], q[2 * i + 1], margin);
+        blocked[i] = (uint8_t)sight_line_blocked(g, p[2 * i], p[2 * i + 1], q[2 * i], q[2 * i + 1], margin);
 }

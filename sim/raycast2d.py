@@ -14,6 +14,7 @@ was several times that.
 from __future__ import annotations
 
 import ctypes
+import math
 from functools import lru_cache
 from pathlib import Path
 
@@ -41,7 +42,7 @@ def _native():
     lib.fan_table.restype = None
     lib.fan_table.argtypes = [_P, _I64, _I64, _P]
     lib.sight_blocked.restype = None
-    lib.sight_blocked.argtypes = [_P, _I64, _P, _P, _I64, _F64, _P]
+    lib.sight_blocked.argtypes = [_P, _P, _P, _I64, _F64, _P]
     return lib
 
 
@@ -62,6 +63,43 @@ def solid_outlines(world, z: float) -> np.ndarray:
             c = landmark_corners(lm)
             segs.append(np.stack([c, np.roll(c, -1, axis=0)], axis=1))
     return np.concatenate(segs) if segs else np.zeros((0, 2, 2))
+
+
+class _SegGrid(ctypes.Structure):
+    """raycast2d.c's struct seg_grid."""
+    _fields_ = [("seg", _P), ("m", _I64), ("x0", _F64), ("y0", _F64), ("inv_cell", _F64), ("cols", _I64),
+                ("rows", _I64), ("start", _P), ("items", _P)]
+
+
+class _Grid:
+    """The segments binned on square cells as raycast2d.c's struct seg_grid
+    takes them: each listed in every cell its bounding box, grown by
+    GRID_PAD, reaches into, in index order (the sight-line tests of a tag
+    frame set tried all 500 segments of a building per line, most of a
+    frame set's cost)."""
+
+    CELL_M = 1.0        # a power of two: cell indices are exact in binary
+    GRID_PAD = 1e-6     # raycast2d.c's
+
+    def __init__(self, seg: np.ndarray):
+        ends = seg.reshape(-1, 2) if len(seg) else np.zeros((1, 2))
+        lo = (ends.min(0) - self.CELL_M).tolist()
+        inv = 1.0 / self.CELL_M
+        self.cols, self.rows = (math.floor((h - l) * inv) + 1 for h, l in zip((ends.max(0) + self.CELL_M).tolist(), lo))
+        cells = [[] for _ in range(self.cols * self.rows)]
+        for k, (ax, ay, bx, by) in enumerate(seg.tolist()):
+            # the same arithmetic as raycast2d.c's grid_cell
+            i0, i1 = (math.floor((v - lo[0]) * inv) for v in (min(ax, bx) - self.GRID_PAD, max(ax, bx) + self.GRID_PAD))
+            j0, j1 = (math.floor((v - lo[1]) * inv) for v in (min(ay, by) - self.GRID_PAD, max(ay, by) + self.GRID_PAD))
+            for j in range(j0, j1 + 1):
+                for i in range(i0, i1 + 1):
+                    cells[j * self.cols + i].append(k)
+        self.start = np.cumsum([0] + [len(c) for c in cells], dtype=np.int32)
+        self.items = np.array([k for c in cells for k in c], np.int32)
+        self.seg = seg                  # the struct points into it
+        self.struct = _SegGrid(seg.ctypes.data, len(seg), lo[0], lo[1], inv, self.cols, self.rows,
+                               self.start.ctypes.data, self.items.ctypes.data)
+        self.pointer = ctypes.addressof(self.struct)
 
 
 class _Fan(ctypes.Structure):
@@ -100,7 +138,9 @@ class SegmentCaster:
     def __init__(self, segments: np.ndarray):
         segments = np.asarray(segments, float).reshape(-1, 2, 2)
         self._seg = np.ascontiguousarray(segments.reshape(-1, 4))      # rows ax, ay, bx, by
-        self.pointer = self._seg_ptr = self._seg.ctypes.data          # for other C loops (tag_model.c)
+        self._seg_ptr = self._seg.ctypes.data
+        self._grid = _Grid(self._seg)
+        self.pointer = self._grid.pointer          # for other C loops' sight lines (tag_model.c)
         self._fans = {}                     # (radstep, n) -> the fan's beams (_Beams)
         self._lib = _native()
 
@@ -151,6 +191,5 @@ class SegmentCaster:
         p = np.ascontiguousarray(np.atleast_2d(p), float)
         q = np.ascontiguousarray(np.atleast_2d(q), float)
         out = np.empty(len(p), np.uint8)
-        self._lib.sight_blocked(self._seg_ptr, len(self._seg), p.ctypes.data, q.ctypes.data, len(p), float(margin),
-                                out.ctypes.data)
+        self._lib.sight_blocked(self.pointer, p.ctypes.data, q.ctypes.data, len(p), float(margin), out.ctypes.data)
         return out.view(bool)

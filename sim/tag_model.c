@@ -29,7 +29,8 @@
 
 enum { OUT_COLS = 23 };
 
-int sight_line_blocked(const double *seg, int64_t m, double px, double py, double qx, double qy, double margin);
+struct seg_grid;
+int sight_line_blocked(const struct seg_grid *g, double px, double py, double qx, double qy, double margin);
 
 struct tag_scene {
     const double *corners, *centres, *normals, *rotations;
@@ -38,19 +39,19 @@ struct tag_scene {
     const double *mount_R, *mount_t, *K, *size;
     int64_t ncam;
     double cos_max_view, margin, edge50, edge_scale, base_miss, min_edge;
-    const double *seg;
-    int64_t nseg;
+    const struct seg_grid *occluders;
     double sight_margin;
 };
 
 int64_t tag_views(const struct tag_scene *s, double chair_x, double chair_y, double chair_yaw, double *out)
 {
     const double *corners = s->corners, *centres = s->centres, *normals = s->normals, *rotations = s->rotations;
-    const int64_t n = s->n, ncam = s->ncam, nseg = s->nseg;
+    const int64_t n = s->n, ncam = s->ncam;
     const double reach = s->reach, cos_max_view = s->cos_max_view, margin = s->margin, edge50 = s->edge50;
     const double edge_scale = s->edge_scale, base_miss = s->base_miss, min_edge = s->min_edge;
     const double sight_margin = s->sight_margin;
-    const double *mount_R = s->mount_R, *mount_t = s->mount_t, *K = s->K, *size = s->size, *seg = s->seg;
+    const double *mount_R = s->mount_R, *mount_t = s->mount_t, *K = s->K, *size = s->size;
+    const struct seg_grid *occluders = s->occluders;
     const double cyaw = cos(chair_yaw), syaw = sin(chair_yaw);
     int64_t rows = 0;
     for (int64_t c = 0; c < ncam; c++) {
@@ -103,9 +104,9 @@ int64_t tag_views(const struct tag_scene *s, double chair_x, double chair_y, dou
             const double p = (1.0 - base_miss) / (1.0 + exp(-(L - edge50) / edge_scale));
             if (!(p >= 1e-3 && L >= min_edge))
                 continue;
-            if (sight_line_blocked(seg, nseg, t[0], t[1], qk[0], qk[1], sight_margin)
-                || sight_line_blocked(seg, nseg, t[0], t[1], qk[3], qk[4], sight_margin)
-                || sight_line_blocked(seg, nseg, t[0], t[1], q0[0], q0[1], sight_margin))
+            if (sight_line_blocked(occluders, t[0], t[1], qk[0], qk[1], sight_margin)
+                || sight_line_blocked(occluders, t[0], t[1], qk[3], qk[4], sight_margin)
+                || sight_line_blocked(occluders, t[0], t[1], q0[0], q0[1], sight_margin))
                 continue;
             row[0] = (double)(c * n + k);
             rows++;

@@ -154,7 +154,7 @@ class _TagScene(ctypes.Structure):
         (name, ctypes.c_void_p) for name in ("mount_R", "mount_t", "K", "size")] + [("ncam", ctypes.c_int64)] + [
         (name, ctypes.c_double) for name in ("cos_max_view", "margin", "edge50", "edge_scale", "base_miss",
                                              "min_edge")] + [
-        ("seg", ctypes.c_void_p), ("nseg", ctypes.c_int64), ("sight_margin", ctypes.c_double)]
+        ("occluders", ctypes.c_void_p), ("sight_margin", ctypes.c_double)]
 
 
 @lru_cache(maxsize=1)
@@ -175,7 +175,7 @@ class _Scene:
         self.struct = _TagScene(*tag_array.pointers, n, reach, *rig.pointers, ncam,
                                 math.cos(math.radians(params.max_view_angle_deg)), params.margin_px,
                                 params.edge50_px, params.edge_scale_px, params.base_miss, params.min_edge_px,
-                                occluder.pointer, len(occluder), SIGHT_MARGIN_M)
+                                occluder.pointer, SIGHT_MARGIN_M)
         self.pointer = ctypes.addressof(self.struct)
         self.views = np.empty((ncam * n, OUT_COLS))
         self.views_pointer = self.views.ctypes.data

@@ -91,10 +91,25 @@ def test_caster_finds_each_beams_nearest_crossing_of_every_segment(lobby):
 
 
 def test_sight_lines_are_blocked_exactly_when_they_cross_a_segment(lobby):
+    """The binned sight-line test against every segment: random lines, and
+    lines that graze what the bins could miss (along the cells' borders,
+    axis-aligned, ending on box corners and on edges, from the corners)."""
     segments = solid_outlines(lobby, 1.0)
     caster = SegmentCaster(segments)
     rng = np.random.default_rng(8)
     p, q = inside_points(lobby, 400, rng), inside_points(lobby, 400, rng)
+    ends = segments[rng.integers(0, len(segments), 300)]
+    on_edges = ends[:, 0] + rng.choice([0.0, 0.5, 1.0, rng.uniform()], (300, 1)) * (ends[:, 1] - ends[:, 0])
+    x0, y0 = caster._grid.struct.x0, caster._grid.struct.y0
+    border_x = x0 + rng.integers(1, caster._grid.cols - 1, 200).astype(float)
+    border_y = y0 + rng.integers(1, caster._grid.rows - 1, 200).astype(float)
+    lo, hi = lobby.bounds()
+    p = np.concatenate([p, inside_points(lobby, 300, rng), ends[:, 0],
+                        np.stack([border_x, rng.uniform(lo[1], hi[1], 200)], 1),
+                        np.stack([rng.uniform(lo[0], hi[0], 200), border_y], 1)])
+    q = np.concatenate([q, on_edges, ends[:, 1] + rng.normal(0.0, 2.0, (300, 2)),
+                        np.stack([border_x, rng.uniform(lo[1], hi[1], 200)], 1),
+                        np.stack([rng.uniform(lo[0], hi[0], 200), border_y], 1)])
     a, e = segments[:, 0], segments[:, 1] - segments[:, 0]
     d = q - p
     w = a[None] - p[:, None]
@@ -106,6 +121,8 @@ def test_sight_lines_are_blocked_exactly_when_they_cross_a_segment(lobby):
     got = caster.blocked(p, q, margin=0.0)
     assert np.array_equal(got, plain)
     assert 0.2 < got.mean() < 0.99                      # both kinds of sight line were tested
+    for part in (slice(0, 700), slice(700, 1300), slice(1300, 1700)):
+        assert 0.05 < got[part].mean() < 0.95
 
 
 def test_one_point_distance_equals_the_array_one_and_keeps_its_slope_bound(lobby):
