@@ -24,6 +24,12 @@ def test_corpus_is_valid_and_covers_the_worlds():
     assert all(d.route for d in directions)
 
 
+def test_one_path_is_one_file_not_its_characters():
+    path = corpus_files()[0]
+    assert [d.id for d in load_directions(str(path))] == [d.id for d in load_directions(path)] \
+        == [d.id for d in load_directions([path])]
+
+
 def test_bad_directions_name_file_entry_and_fault(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("""

@@ -8,6 +8,7 @@ wrong; with worlds available, goals and routes are checked against them
 (region and landmark ids exist, the goal is reachable, consecutive route
 regions are connected). A file with any fault is rejected whole.
 """
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -191,8 +192,11 @@ def validate_directions(path, worlds: dict | None = None) -> list:
 
 
 def load_directions(paths, worlds: dict | None = None) -> list:
-    """Directions of every file, validated; DirectionsError lists all faults.
-    worlds (name -> World) is filled as files name them."""
+    """Directions of every file (paths: one path or several), validated;
+    DirectionsError lists all faults. worlds (name -> World) is filled as
+    files name them."""
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]     # a str is iterable: each character would be read as a file
     worlds = {} if worlds is None else worlds
     out, errors, ids = [], [], {}
     for p in paths:
