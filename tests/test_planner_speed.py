@@ -196,3 +196,31 @@ def test_the_planner_plans_on_and_converts_only_the_latest_grid_and_map_as_they_
         assert f.belief is f.belief
         assert belief_to_msg(f.belief).encode() == belief_to_msg(belief_from_msg(sent)).encode()
         assert f.belief.samples[0].weight == 0.7
+
+
+def test_episodes_share_one_language_model_that_understands_as_a_fresh_one(tmp_path):
+    """The language model run_episode gives each episode's language process
+    is loaded once per directory and files, and once used (its caches
+    filled) understands and re-grounds as one just loaded does."""
+    import shutil
+    from procs.language.behaviors import context_from_semantic_map
+    from procs.language.model import MODEL_DIR, LanguageModel
+    from procs.planner.rollout import language_model
+    from language_maps import office_wing, semantic_map
+
+    shared = language_model()
+    assert language_model(MODEL_DIR) is shared
+    ctx = context_from_semantic_map(semantic_map([(1.0, office_wing())]))
+    texts = ["go to the kitchen that is down the hall", "go to the lab", "go down the hallway to the kitchen"]
+    for t in texts:
+        shared.understand(t, ctx)
+    fresh = LanguageModel.load()
+    for t in texts:
+        u, v = shared.understand(t, ctx), fresh.understand(t, ctx)
+        assert (u.annotations, u.behaviours) == (v.annotations, v.behaviours)
+    copy = tmp_path / "model"
+    shutil.copytree(MODEL_DIR, copy)
+    first = language_model(copy)
+    assert first is not shared and language_model(copy) is first
+    (copy / "model.json").write_text((copy / "model.json").read_text() + "\n")
+    assert language_model(copy) is not first          # its files changed: loaded again

@@ -18,9 +18,11 @@ labelled by the expert (a Demo of its feature moments and the expert's
 action), and with probability beta the expert's action is executed instead
 of the policy's.
 """
+import functools
 import importlib
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from chairlcm import nl_command_t
@@ -44,6 +46,22 @@ CAN_DRIVER = ("drivers.can_motor.driver", "CanMotorDriver")
 OBSERVER = ("procs.observer.process", "Observer")
 MAPPER = ("procs.mapper.process", "Mapper")
 LANGUAGE = ("procs.language.process", "LanguageProcess")
+
+
+@functools.lru_cache(maxsize=4)
+def _load_language_model(model_dir: Path, stamp: tuple):
+    from ..language.model import LanguageModel
+    return LanguageModel.load(model_dir)
+
+
+def language_model(model_dir=None):
+    """The language model in model_dir (default: the committed one), loaded
+    once per process while its files stay the same: loading took 2 s of
+    every episode."""
+    from ..language.model import MODEL_DIR
+    model_dir = Path(model_dir or MODEL_DIR).resolve()
+    stamp = tuple((f.name, f.stat().st_mtime_ns, f.stat().st_size) for f in sorted(model_dir.glob("*")))
+    return _load_language_model(model_dir, stamp)
 
 
 def _class(spec):
@@ -211,7 +229,7 @@ def run_episode(world, direction, method: str, seed: int, fidelity: str = "kinem
             comp.add(KnownMapSource, world, frame)
         else:
             comp.add(_class(MAPPER), seed=seed, **({"n_particles": particles} if particles else {}))
-        lkw = {"model_dir": language_model_dir} if language_model_dir else {}
+        lkw = {"model": language_model(language_model_dir)}
         if method == "no_language":
             # language never reaches the mapper: its annotations are not put on the bus
             language = _class(LANGUAGE)(WithoutAnnotations(lc=comp.lc, name="language"), comp.clock, **lkw)
