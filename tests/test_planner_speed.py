@@ -224,3 +224,38 @@ def test_episodes_share_one_language_model_that_understands_as_a_fresh_one(tmp_p
     assert first is not shared and language_model(copy) is first
     (copy / "model.json").write_text((copy / "model.json").read_text() + "\n")
     assert language_model(copy) is not first          # its files changed: loaded again
+
+
+def _graph_from_coordinates(blocked, unknown, resolution, unknown_cost, proximity=None):
+    """build_graph as it was: every direction's edges, then a CSR matrix from their coordinates."""
+    from scipy.sparse import csr_matrix
+    from procs.planner.gridplan import _NEIGHBOURS
+    h, w = blocked.shape
+    idx = np.arange(h * w).reshape(h, w)
+    free = ~blocked
+    step_cost = 1.0 + unknown_cost * unknown + (0.0 if proximity is None else proximity)
+    rows, cols, vals = [], [], []
+    for dr, dc in _NEIGHBOURS:
+        src = (slice(max(0, -dr), h - max(0, dr)), slice(max(0, -dc), w - max(0, dc)))
+        dst = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
+        ok = free[src] & free[dst]
+        length = resolution * (2 ** 0.5 if dr and dc else 1.0)
+        rows.append(idx[src][ok])
+        cols.append(idx[dst][ok])
+        vals.append(length * 0.5 * (step_cost[src][ok] + step_cost[dst][ok]))
+    return csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w))
+
+
+@pytest.mark.parametrize("shape", [(80, 120), (1, 7), (7, 1), (2, 2), (3, 2), (1, 1)])
+def test_the_planning_graph_equals_the_one_built_from_coordinates(shape):
+    from procs.planner.gridplan import build_graph
+    rng = np.random.default_rng(5)
+    for density in (0.0, 0.2, 1.0):
+        blocked, unknown = rng.random(shape) < density, rng.random(shape) < 0.3
+        for proximity in (None, rng.random(shape) * 2.0):
+            got = build_graph(blocked, unknown, 0.1, 0.5, proximity)
+            want = _graph_from_coordinates(blocked, unknown, 0.1, 0.5, proximity)
+            assert got.shape == want.shape
+            assert (got.indices.dtype, got.indptr.dtype) == (want.indices.dtype, want.indptr.dtype)
+            for a, b in ((got.indptr, want.indptr), (got.indices, want.indices), (got.data, want.data)):
+                assert np.array_equal(a, b)

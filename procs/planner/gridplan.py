@@ -104,20 +104,23 @@ def build_graph(blocked: np.ndarray, unknown: np.ndarray, resolution: float,
     """8-connected graph of the free cells; an edge costs its length times the
     mean of its cells' factors 1 + unknown_cost [unknown] + proximity."""
     h, w = blocked.shape
-    idx = np.arange(h * w).reshape(h, w)
-    free = ~blocked
-    step_cost = 1.0 + unknown_cost * unknown + (0.0 if proximity is None else proximity)
-    rows, cols, vals = [], [], []
-    for dr, dc in _NEIGHBOURS:
-        src = (slice(max(0, -dr), h - max(0, dr)), slice(max(0, -dc), w - max(0, dc)))
-        dst = (slice(max(0, dr), h - max(0, -dr)), slice(max(0, dc), w - max(0, -dc)))
-        ok = free[src] & free[dst]
+    # Built as CSR directly: a cell's neighbours in _NEIGHBOURS order are in increasing flat
+    # index, so every cell's edges, cell after cell, are the rows of a canonical CSR matrix
+    # (what building it from coordinates gave, after a sort that took 40 % of the time).
+    free = np.pad(~blocked, 1, constant_values=False)
+    step_cost = np.pad(1.0 + unknown_cost * unknown + (0.0 if proximity is None else proximity), 1)
+    src = (slice(1, h + 1), slice(1, w + 1))
+    ok, vals = np.empty((h, w, 8), bool), np.empty((h, w, 8))
+    for k, (dr, dc) in enumerate(_NEIGHBOURS):
+        dst = (slice(1 + dr, h + 1 + dr), slice(1 + dc, w + 1 + dc))
+        ok[..., k] = free[src] & free[dst]
         length = resolution * (2 ** 0.5 if dr and dc else 1.0)
-        rows.append(idx[src][ok])
-        cols.append(idx[dst][ok])
-        vals.append(length * 0.5 * (step_cost[src][ok] + step_cost[dst][ok]))
+        vals[..., k] = length * 0.5 * (step_cost[src] + step_cost[dst])
+    offsets = np.array([dr * w + dc for dr, dc in _NEIGHBOURS])
+    cols = (np.arange(h * w).reshape(h, w, 1) + offsets)[ok]
+    indptr = np.concatenate([[0], np.cumsum(ok.sum(-1).ravel())])
     n = h * w
-    return csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+    return csr_matrix((vals[ok], cols, indptr), shape=(n, n))
 
 
 def planning_grid(cells: np.ndarray, resolution: float, origin, *, inflation_m: float,
