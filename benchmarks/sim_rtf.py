@@ -96,10 +96,10 @@ class CallbackTimer:
         """Time the handlers of every bus but those named in skip."""
         timer = self
 
-        def subscribe(bus, channel, handler, msg_type=None):
+        def subscribe(bus, channel, handler, *args, **kwargs):
             if bus.name not in skip:
                 handler = timer._timed(bus.name, channel, handler)
-            return timer._subscribe(bus, channel, handler, msg_type)
+            return timer._subscribe(bus, channel, handler, *args, **kwargs)
         Bus.subscribe = subscribe
 
     def unpatch(self):
