@@ -157,7 +157,9 @@ class Simulator(Process):
             if fidelity == "fast":
                 self.subscribe(channels.POSE, self.on_pose, _PoseBytes)
 
-        self.every(1.0 / GROUND_TRUTH_HZ, self.publish_ground_truth, name="ground_truth")
+        if fidelity != "kinematic":
+            # at kinematic the step publishes it after POSE, as this timer did at the same instants
+            self.every(1.0 / GROUND_TRUTH_HZ, self.publish_ground_truth, name="ground_truth")
         for k, lidar in enumerate(self.lidars):
             # scanners spread over the period, as unsynchronised devices are
             self.every(1.0 / lidar.rate, lambda l=lidar: self.publish_scan(l), name=lidar.channel,
@@ -222,15 +224,19 @@ class Simulator(Process):
 
     # -- state -----------------------------------------------------------------
     def true_pose(self) -> np.ndarray:
-        return np.array(self.chair.pose) if self.chair is not None else self.physics.pose()
+        return np.array(self._true_xyyaw())
 
-    def odometry_pose(self):
+    def _true_xyyaw(self) -> tuple[float, float, float]:
+        # Python floats for the sensors: the scans and tag sets read them one by one
+        return self.chair.pose if self.chair is not None else tuple(self.physics.pose().tolist())
+
+    def odometry_pose(self) -> tuple[float, float, float] | None:
         """The odometry pose (local frame) a consumer of POSE would use now, or None."""
         if self.chair is not None:
-            return np.array(self.chair.odom)
+            return self.chair.odom
         if self.odom_from_pose is None and self._pose_bytes is not None:
             msg = pose_t.decode(self._pose_bytes)
-            self.odom_from_pose = np.array([msg.pos[0], msg.pos[1], yaw_of(msg.orientation)])
+            self.odom_from_pose = (msg.pos[0], msg.pos[1], float(yaw_of(msg.orientation)))
         return self.odom_from_pose
 
     # -- kinematic -------------------------------------------------------------
@@ -247,6 +253,7 @@ class Simulator(Process):
                         target.omega if target.enabled else 0.0, stop_now=target.stop_now)
         self.counts["collisions"] += self.chair.collisions - before
         self.publish(channels.POSE, encode_pose(self.clock.now_us(), *self.chair.odom, self.chair.v, self.chair.omega))
+        self.publish_ground_truth()
 
     # -- physics ---------------------------------------------------------------
     def physics_step(self) -> None:
@@ -273,7 +280,7 @@ class Simulator(Process):
         self.publish(channels.SIM_GROUND_TRUTH, encode_pose(self.clock.now_us(), x, y, yaw, v, omega))
 
     def publish_scan(self, lidar) -> None:
-        ranges = scan(lidar, self.lidar_casters[lidar.channel], self.true_pose(), self.rng_lidar)
+        ranges = scan(lidar, self.lidar_casters[lidar.channel], self._true_xyyaw(), self.rng_lidar)
         self.counts["scans"] += 1
         self.publish(lidar.channel, encode_scan(self.clock.now_us(), ranges, lidar))
 
@@ -290,12 +297,12 @@ class Simulator(Process):
         if odom is None:
             self.counts["no_pose"] += 1
             return
-        dets = detect(self.world_tags, self.rig, self.true_pose(), odom, self.occluder,
+        dets = detect(self.world_tags, self.rig, self._true_xyyaw(), odom, self.occluder,
                       self.tag_params, self.rng_tags)
         msg = tag_detection_list_t()
         msg.utime = self.clock.now_us()
         msg.source = "sim_geometry"
-        msg.chair_pose = [float(v) for v in odom]
+        msg.chair_pose = list(odom)
         msg.ndetections = len(dets)
         msg.detections = dets
         self.counts["tag_sets"] += 1

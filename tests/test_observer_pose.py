@@ -39,6 +39,48 @@ def test_pose_with_corner_noise_stays_within_the_position_target():
     assert np.median(errors) < 0.04
 
 
+def numpy_matrix_to_quat(R):
+    """Shepperd's method in numpy, as matrix_to_quat was written before it took Python floats."""
+    R = np.asarray(R, float)
+    tr = np.trace(R)
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = np.empty(4)
+        q[0] = (R[k, j] - R[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (R[j, i] + R[i, j]) / s
+        q[1 + k] = (R[k, i] + R[i, k]) / s
+    q = np.asarray(q, float)
+    return q if q[0] >= 0 else -q
+
+
+def test_quaternions_of_matrices_are_numpys_bit_for_bit():
+    """Random rotations (every branch of Shepperd's method), half turns about
+    each axis and diagonals (ties for the largest entry), slightly off
+    rotations (the tag model's noisy products), NaN on the diagonal."""
+    rng = np.random.default_rng(4)
+    qs = rng.normal(size=(3000, 4))
+    mats = [quat_to_matrix(q) for q in qs]
+    mats += [quat_to_matrix(q) @ (np.eye(3) + rng.normal(0.0, 1e-3, (3, 3))) for q in qs[:500]]
+    mats += [np.diag(d) for d in ([1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0], [1.0, 1.0, 1.0],
+                                  [-0.0, -0.0, -0.0], [-1.0, -1.0, -1.0])]
+    mats += [quat_to_matrix([0.0, *axis]) for axis in np.eye(3)] + [np.arange(9.0).reshape(3, 3).T * -1.0]
+    mats += [np.diag([1.0, np.nan, -1.0]), np.full((3, 3), np.nan)]
+    branches = set()
+    with np.errstate(invalid="ignore"):
+        for R in mats:
+            want = numpy_matrix_to_quat(R)
+            got = matrix_to_quat(R)
+            assert got.dtype == want.dtype and got.tobytes() == want.tobytes(), R
+            branches.add(-1 if np.trace(R) > 0 else int(np.argmax(np.diag(R))))
+    assert branches == {-1, 0, 1, 2}
+
+
 def test_quaternion_round_trip_and_yaw():
     rng = np.random.default_rng(0)
     for _ in range(20):

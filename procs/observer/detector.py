@@ -20,7 +20,7 @@ import numpy as np
 from chairlcm import tag_detection_t
 
 from .tag_pose import estimate_tag_pose
-from .transforms import RigidPose, matrix_to_quat
+from .transforms import RigidPose, quat_wxyz_of_matrix
 
 
 @dataclass(frozen=True)
@@ -93,8 +93,8 @@ def detection_msg(tag: CameraTag, tag_type: str, camera: str,
     msg.tag_type = tag_type
     msg.camera = camera
     msg.decision_margin = tag.margin
-    msg.pos_camera = [float(v) for v in tag.t_cam]
-    msg.orientation_camera = [float(v) for v in matrix_to_quat(tag.R_cam)]
-    msg.pos_world = [float(v) for v in cam_to_world.apply(tag.t_cam)]
-    msg.orientation_world = [float(v) for v in matrix_to_quat(cam_to_world.R @ tag.R_cam)]
+    msg.pos_camera = np.asarray(tag.t_cam, float).tolist()
+    msg.orientation_camera = list(quat_wxyz_of_matrix(tag.R_cam))
+    msg.pos_world = cam_to_world.apply(tag.t_cam).tolist()
+    msg.orientation_world = list(quat_wxyz_of_matrix(cam_to_world.R @ tag.R_cam))
     return msg

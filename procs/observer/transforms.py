@@ -5,6 +5,7 @@ frame is z forward, x right, y down; the body frame x forward, y left, z up;
 the world frame is the odometry frame `local`.
 """
 import bisect
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,22 +23,29 @@ def quat_to_matrix(q) -> np.ndarray:
 
 def matrix_to_quat(R) -> np.ndarray:
     """Unit quaternion (w >= 0) of a rotation matrix (Shepperd's method)."""
-    R = np.asarray(R, float)
-    tr = np.trace(R)
+    return np.array(quat_wxyz_of_matrix(R))
+
+
+def quat_wxyz_of_matrix(R) -> tuple[float, float, float, float]:
+    """matrix_to_quat as Python floats, in the same operations numpy did (np.trace
+    adds the diagonal in order; np.sqrt and math.sqrt are both IEEE's): a tag
+    detection's two quaternions in numpy took most of its message's cost."""
+    m = np.asarray(R, float).tolist()
+    tr = m[0][0] + m[1][1] + m[2][2]
     if tr > 0:
-        s = 2.0 * np.sqrt(tr + 1.0)
-        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+        s = 2.0 * math.sqrt(tr + 1.0)
+        q = [0.25 * s, (m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s]
     else:
-        i = int(np.argmax(np.diag(R)))
+        # the first largest diagonal entry, as np.argmax (a NaN on it makes every entry NaN whichever is taken)
+        i = max(range(3), key=lambda a: m[a][a])
         j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
-        q = np.empty(4)
-        q[0] = (R[k, j] - R[j, k]) / s
+        s = 2.0 * math.sqrt(1.0 + m[i][i] - m[j][j] - m[k][k])     # >= 2: m[i][i] is the largest, tr <= 0
+        q = [0.0] * 4
+        q[0] = (m[k][j] - m[j][k]) / s
         q[1 + i] = 0.25 * s
-        q[1 + j] = (R[j, i] + R[i, j]) / s
-        q[1 + k] = (R[k, i] + R[i, k]) / s
-    q = np.asarray(q, float)
-    return q if q[0] >= 0 else -q
+        q[1 + j] = (m[j][i] + m[i][j]) / s
+        q[1 + k] = (m[k][i] + m[i][k]) / s
+    return tuple(q) if q[0] >= 0 else tuple(-v for v in q)
 
 
 def slerp(q0, q1, f: float) -> np.ndarray:
