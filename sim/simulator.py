@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from chairlcm import pose_t, tag_detection_list_t
+from chairlcm import pose_t
 
 from drivers.can_motor import protocol
 from drivers.can_motor.driver import encode_pose
@@ -46,7 +46,7 @@ from .cameras import cameras_from_spec
 from .lidar import encode_scan, lidars_from_spec, scan
 from .raycast2d import SegmentCaster, solid_outlines
 from .scene import tag_quad_centre
-from .tag_model import CameraRig, TagArray, TagModelParams, WorldTag, detect
+from .tag_model import CameraRig, TagArray, TagModelParams, WorldTag, detect, encode_detections
 from .world import World, load_world
 
 FIDELITIES = ("full", "fast", "kinematic")
@@ -55,7 +55,7 @@ GROUND_TRUTH_HZ = 50.0
 #: kinematic's LIDAR defaults (rate Hz, step deg): a tenth of the chair's beams per second, which is
 #: what lets it run two orders of magnitude faster than real time (benchmarks/sim_rtf.py)
 KINEMATIC_LIDAR = (10.0, 1.0)
-KINEMATIC_HZ = 50.0
+KINEMATIC_HZ = GROUND_TRUTH_HZ       # the step publishes SIM_GROUND_TRUTH too
 CONTACT_HZ = 20.0          # wall-contact checks per second (a collision is counted once per touch)
 TAG_SET_HZ = 10.0
 
@@ -299,15 +299,9 @@ class Simulator(Process):
             return
         dets = detect(self.world_tags, self.rig, self._true_xyyaw(), odom, self.occluder,
                       self.tag_params, self.rng_tags)
-        msg = tag_detection_list_t()
-        msg.utime = self.clock.now_us()
-        msg.source = "sim_geometry"
-        msg.chair_pose = list(odom)
-        msg.ndetections = len(dets)
-        msg.detections = dets
         self.counts["tag_sets"] += 1
         self.counts["detections"] += len(dets)
-        self.publish(channels.TAG_DETECTIONS, msg)
+        self.publish(channels.TAG_DETECTIONS, encode_detections(self.clock.now_us(), "sim_geometry", odom, dets))
 
     def on_close(self) -> None:
         if self.controller is not None:

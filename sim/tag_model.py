@@ -28,11 +28,14 @@ from __future__ import annotations
 import ctypes
 import json
 import math
+import struct
 from dataclasses import asdict, dataclass, fields
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+
+from chairlcm import tag_detection_list_t
 
 from procs.observer.detector import CameraTag, detection_msg
 from procs.observer.tag_pose import tag_corners
@@ -252,3 +255,26 @@ def detect(tag_array: TagArray, rig: CameraRig, chair_pose_true, odom_pose, occl
                                  s.camera.mount, odom))
     return out
 
+
+
+_LIST_HEAD = struct.Struct(">8sqI")          # fingerprint, utime, source's length
+_LIST_POSE = struct.Struct(">3di")           # chair_pose, ndetections
+_ID_TYPE = struct.Struct(">iI")              # id, tag_type's length
+_LENGTH = struct.Struct(">I")
+_VALUES = struct.Struct(">15d")              # decision_margin, pos_camera, orientation_camera, pos_world, ..._world
+
+
+def encode_detections(utime: int, source: str, chair_pose, detections) -> bytes:
+    """tag_detection_list_t of a frame set (tag_detection_t messages),
+    byte for byte what its encode() gives (test), in one struct per part:
+    lcm-gen writes each field into a BytesIO, a dozen writes a detection,
+    and that cost more than a frame set with nothing in view."""
+    src = source.encode("utf-8")
+    parts = [_LIST_HEAD.pack(tag_detection_list_t._get_packed_fingerprint(), utime, len(src) + 1), src, b"\0",
+             _LIST_POSE.pack(*chair_pose[:3], len(detections))]
+    for d in detections:
+        tag_type, camera = d.tag_type.encode("utf-8"), d.camera.encode("utf-8")
+        parts += [_ID_TYPE.pack(d.id, len(tag_type) + 1), tag_type, b"\0", _LENGTH.pack(len(camera) + 1), camera,
+                  b"\0", _VALUES.pack(d.decision_margin, *d.pos_camera[:3], *d.orientation_camera[:4],
+                                       *d.pos_world[:3], *d.orientation_world[:4])]
+    return b"".join(parts)

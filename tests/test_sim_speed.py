@@ -397,3 +397,24 @@ def test_packed_poses_are_pose_t_encoded():
         yaw = float(rng.uniform(-4.0, 4.0))
         args = (utime, x, y, yaw, v, omega) if rng.random() < 0.8 else (utime, float(x), float(y), yaw)
         assert encode_pose(*args) == pose_message(*args).encode()
+
+
+def test_packed_tag_detections_are_tag_detection_list_t_encoded():
+    """Frame sets of 0 to 4 detections, with strings of any length and non-ASCII ones."""
+    from chairlcm import tag_detection_list_t, tag_detection_t
+    from sim.tag_model import encode_detections
+    rng = np.random.default_rng(5)
+    words = ["", "office", "kitchen", "CAMERA_LEFT", "küche", "x" * 300]
+    for _ in range(200):
+        dets = []
+        for _ in range(int(rng.integers(0, 5))):
+            d = tag_detection_t()
+            d.id, d.tag_type, d.camera = int(rng.integers(-1 << 31, 1 << 31)), rng.choice(words), rng.choice(words)
+            d.decision_margin = float(rng.normal(0.0, 100.0))
+            d.pos_camera, d.pos_world = rng.normal(0.0, 5.0, 3).tolist(), rng.normal(0.0, 5.0, 3).tolist()
+            d.orientation_camera, d.orientation_world = rng.normal(0.0, 1.0, 4).tolist(), rng.normal(0.0, 1.0, 4).tolist()
+            dets.append(d)
+        msg = tag_detection_list_t()
+        msg.utime, msg.source = int(rng.integers(0, 1 << 62)), rng.choice(words)
+        msg.chair_pose, msg.ndetections, msg.detections = tuple(rng.normal(0.0, 30.0, 3).tolist()), len(dets), dets
+        assert encode_detections(msg.utime, msg.source, msg.chair_pose, dets) == msg.encode()
