@@ -79,7 +79,7 @@ class PhysicsChair:
         self.body = pb.loadURDF(str(urdf), [x, y, 0.002], pb.getQuaternionFromEuler([0, 0, yaw]),
                                 flags=pb.URDF_USE_INERTIA_FROM_FILE)
         # pybullet reports the base's centre of mass; the body frame is offset from it
-        self.com_offset = np.array(pb.getDynamicsInfo(self.body, -1)[3])
+        self.com_offset = tuple(pb.getDynamicsInfo(self.body, -1)[3])
         names = {pb.getJointInfo(self.body, j)[12].decode(): j for j in range(pb.getNumJoints(self.body))}
         self.wheels = [names["left_wheel"], names["right_wheel"]]
         # the body box meets walls and landmarks; wheels and casters only the floor, so
@@ -138,16 +138,21 @@ class PhysicsChair:
         return bool(self.pb.getContactPoints(bodyA=self.body, linkIndexA=-1))
 
     def pose(self) -> np.ndarray:
-        """True x, y, yaw of the chair's body frame (read once per step)."""
+        """True x, y, yaw of the chair's body frame."""
+        return np.array(self.pose_xyyaw())
+
+    def pose_xyyaw(self) -> tuple[float, float, float]:
+        """pose() as Python floats, read once per step: the ground truth at 50 Hz and the
+        scans at 80 Hz take it so (an array per reading cost as much as pybullet's call)."""
         if self._pose is None:
             (px, py, _), (qx, qy, qz, qw) = self._base()
             # the rotation's first two rows (quaternion to matrix), applied to the centre-of-mass offset
             r00, r01, r02 = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)
             r10, r11, r12 = 2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)
             cx, cy, cz = self.com_offset
-            self._pose = np.array([px - (r00 * cx + r01 * cy + r02 * cz), py - (r10 * cx + r11 * cy + r12 * cz),
-                                   math.atan2(r10, r00)])
-        return self._pose.copy()
+            self._pose = (px - (r00 * cx + r01 * cy + r02 * cz), py - (r10 * cx + r11 * cy + r12 * cz),
+                          math.atan2(r10, r00))
+        return self._pose
 
     def velocity(self) -> tuple[tuple, tuple]:
         """Linear (m/s) and angular (rad/s) velocity of the base, world frame."""

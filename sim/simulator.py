@@ -228,7 +228,7 @@ class Simulator(Process):
 
     def _true_xyyaw(self) -> tuple[float, float, float]:
         # Python floats for the sensors: the scans and tag sets read them one by one
-        return self.chair.pose if self.chair is not None else tuple(self.physics.pose().tolist())
+        return self.chair.pose if self.chair is not None else self.physics.pose_xyyaw()
 
     def odometry_pose(self) -> tuple[float, float, float] | None:
         """The odometry pose (local frame) a consumer of POSE would use now, or None."""
@@ -274,7 +274,7 @@ class Simulator(Process):
         if self.chair is not None:
             (x, y, yaw), v, omega = self.chair.pose, self.chair.v, self.chair.omega
         else:
-            x, y, yaw = self.physics.pose().tolist()
+            x, y, yaw = self.physics.pose_xyyaw()
             lin, ang = self.physics.velocity()
             v, omega = lin[0] * math.cos(yaw) + lin[1] * math.sin(yaw), ang[2]
         self.publish(channels.SIM_GROUND_TRUTH, encode_pose(self.clock.now_us(), x, y, yaw, v, omega))
