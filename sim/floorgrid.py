@@ -136,6 +136,7 @@ def build_grid(world, clearance: float | None = None, resolution: float = DEFAUL
         mark(np.linspace(a, b, n))
     blocked |= ~inside
     dist = ndimage.distance_transform_edt(~blocked) * resolution
+    _exact_near_walls(dist, inside, world.wall_segments(), 0.5 * world.wall_thickness, lo, resolution)
     if world.landmarks:
         # Distances are to wall centre lines, whose faces stand half a wall
         # off them; a landmark's footprint is its face. So a landmark counts
@@ -151,6 +152,40 @@ def build_grid(world, clearance: float | None = None, resolution: float = DEFAUL
     grid = FloorGrid(lo, resolution, (dist > clearance) & inside, inside, dist)
     world._cache[key] = grid
     return grid
+
+
+def _exact_near_walls(dist, inside, walls, half: float, lo, resolution: float, reach: float = 1.0) -> None:
+    """Within reach of a wall, dist becomes half a wall plus the exact signed
+    distance to the wall boxes (the field's offset: its faces at half a
+    wall, the centre line at 0 away from the ends), in place. A wall's box ends flat at its centre line's end points, as the
+    LIDAR and physics have it (raycast2d.box_outline, the pybullet boxes);
+    the distance transform of the centre line rounds each end off half a
+    wall past it, and so narrowed every door by a wall's thickness: the
+    kinematic chair stood 5 cm short of a door jamb that the LIDAR and the
+    planner's 2 cm margin let it approach, and turned against nothing for
+    minutes. Exact within reach of every wall, not only by the doors, so
+    the field near walls stays free of the transform's raster steps (the
+    kinematic chair's bounded checks need its slope bound); beyond, a value
+    above reach is a wall's farther than some other one, and the
+    transform's stays."""
+    walls = np.asarray(walls, float).reshape(-1, 2, 2)
+    H, W = dist.shape
+    exact = np.full(dist.shape, np.inf)
+    for a, b in walls:
+        length = float(np.linalg.norm(b - a))
+        d = (b - a) / max(length, 1e-12)
+        c0, r0 = np.maximum(np.floor((np.minimum(a, b) - reach - lo) / resolution).astype(int), 0)
+        c1, r1 = np.minimum(np.ceil((np.maximum(a, b) + reach - lo) / resolution).astype(int) + 1, [W, H])
+        cc, rr = np.meshgrid(np.arange(c0, c1), np.arange(r0, r1))
+        rx, ry = lo[0] + resolution * cc - a[0], lo[1] + resolution * rr - a[1]
+        u, v = rx * d[0] + ry * d[1], np.abs(rx * d[1] - ry * d[0])
+        # half a wall plus the signed distance to the box (inside, less than half
+        # a wall: 0 on the centre line): 1-Lipschitz, as the bounded checks need
+        ex, ey = np.abs(u - 0.5 * length) - 0.5 * length, v - half
+        box = half + np.hypot(np.maximum(ex, 0.0), np.maximum(ey, 0.0)) + np.minimum(np.maximum(ex, ey), 0.0)
+        np.minimum(exact[r0:r1, c0:c1], box, out=exact[r0:r1, c0:c1])
+    near = inside & (exact <= reach + half)
+    dist[near] = exact[near]
 
 
 def _graph(grid: FloorGrid):

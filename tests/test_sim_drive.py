@@ -89,6 +89,23 @@ def test_a_landmark_stops_the_chair_at_its_face(fidelity):
     assert sim.counts["collisions"] >= 1
 
 
+def test_a_kinematic_chair_passes_a_door_jamb_4_cm_off_its_end():
+    """The bathroom door of paper_office spans x 0.9 to 2.1 in the wall y = 0;
+    the chair drives south through it with its right side at x = 0.94. A
+    jamb ends flat at the door, as the LIDAR and pybullet's boxes have it:
+    the kinematic chair, whose walls had round ends half a wall past the
+    door's edge, stopped there and turned against nothing. (pybullet keeps
+    its own contact margin of a few centimetres, so at `fast` the chair
+    scrapes this jamb.)"""
+    with Composition() as comp:
+        sim = add_simulated_chair(comp, "paper_office", fidelity="kinematic",
+                                  start_pose=[0.9 + 0.04 + 0.65 / 2, 1.2, -math.pi / 2])
+        probe = comp.bus("probe")
+        drive(comp, probe, 0.5, 0.0, 5.0)
+        end = sim.true_pose()
+    assert end[1] < -1.0 and sim.counts["collisions"] == 0, (end, sim.counts["collisions"])
+
+
 def test_motor_controller_watchdog_stops_the_wheels():
     """The test plays the driver on CAN: setpoints for 1 s, then silence."""
     channel = "watchdog-test"

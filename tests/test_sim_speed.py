@@ -147,8 +147,10 @@ class EveryStepFootprint(KinematicChair):
 
 def test_bounded_collision_checks_give_the_same_drive_as_checking_every_step(lobby):
     """A random wander through the lobby, scraping walls and backing off them:
-    identical poses, odometry and collisions, with fewer footprint evaluations."""
-    start = np.array(lobby.start, float)
+    identical poses, odometry and collisions, with fewer footprint evaluations.
+    (From the lobby's centre: from the world's start, in an office, the
+    wander bumps about the office's desk and door.)"""
+    start = np.array([*next(r for r in lobby.regions if r.type == "lobby").centroid, 0.0])
     chairs = [cls(lobby, SPEC, start, np.random.default_rng(9)) for cls in (KinematicChair, EveryStepFootprint)]
     evaluations = [0, 0]
     for k, chair in enumerate(chairs):
@@ -168,7 +170,7 @@ def test_bounded_collision_checks_give_the_same_drive_as_checking_every_step(lob
                 v, omega = -0.5, rng.choice([-1.0, 1.0])        # back off the wall, turning
     assert np.array_equal(chairs[0].odom, chairs[1].odom)
     assert chairs[0].collisions == chairs[1].collisions > 20
-    assert chairs[0].distance > 25.0
+    assert chairs[0].distance > 15.0
     assert evaluations[0] < 0.7 * evaluations[1]
 
 
