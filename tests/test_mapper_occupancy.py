@@ -8,7 +8,8 @@ from mapper_drive import PAPER_OFFICE_ROUTE, paper_office, route_poses
 from procs.chairspec import load_chair_spec
 from procs.mapper.geometry import signed_distance
 from procs.mapper.messages import grid_message
-from procs.mapper.occupancy import GridParams, OccupancyGrid, corridor_walls, dominant_orientation, scan_endpoints
+from procs.mapper.occupancy import (GridParams, OccupancyGrid, corridor_axis, corridor_walls, dominant_orientation,
+                                    scan_endpoints)
 from procs.mapper.topology import ObservedTopology
 from sim.raycast2d import SegmentCaster, solid_outlines
 
@@ -214,6 +215,20 @@ def test_a_corridor_s_walls_across_are_where_the_lidar_saw_them(mapped):
     north, south = corridor_walls(grid, (3.2, 1.2), 0.0)
     assert north == pytest.approx((3.2, 2.35), abs=0.12) and south == pytest.approx((3.2, 0.05), abs=0.12)
     assert np.isnan(corridor_walls(grid, (2.0, 1.2), 0.0)).all()
+
+
+def test_a_corridor_runs_the_way_across_which_both_its_walls_are_seen(mapped):
+    """Between doors the hallway runs along x, whichever of the two axes the
+    box proposes; in the office's doorway, across from the bathroom's door,
+    it cannot be told (the square box of a first node there once sent the
+    hallway through both rooms); nor in the office's doorway, whose jambs
+    are walls on both sides of the way through it."""
+    _, grid, _ = mapped
+    for proposed in (0.0, np.pi / 2):
+        angle, walls = corridor_axis(grid, (3.2, 1.2), proposed)
+        assert abs(np.sin(angle)) < 1e-9 and np.isfinite(walls).all()
+    assert corridor_axis(grid, (2.0, 1.2), 0.0) is None
+    assert corridor_axis(grid, (2.0, 2.45), 0.0) is None
 
 
 def test_a_free_run_stops_where_the_space_opens_on_both_sides():

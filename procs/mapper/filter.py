@@ -297,14 +297,15 @@ class SemanticMapFilter:
         self._normalise_and_resample()
         return nid
 
-    def extend_region(self, rid: int, points, walls=None) -> None:
+    def extend_region(self, rid: int, points, walls=None, angle: float | None = None) -> None:
         """The LIDAR saw observed region rid free to points (N, 2), and its
         walls across at walls (2, 2) (or None): its box grows to the points and
         keeps within the walls (ObservedTopology.extend), and the constraints
         touching it are re-evaluated as when the chair's nodes grow it (the
         no-transition branch): "the kitchen down the hallway" may lie along
-        all the hallway the chair has seen, not only the part it drove."""
-        if self.topo.extend(rid, points, walls):
+        all the hallway the chair has seen, not only the part it drove.
+        angle: the axis they were measured along (ObservedTopology.extend)."""
+        if self.topo.extend(rid, points, walls, angle):
             self._region_changed(rid, False)
 
     def add_sightings(self, sightings: list[tuple[int, str, float, float]], confidence: float,

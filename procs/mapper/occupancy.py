@@ -266,3 +266,24 @@ def corridor_walls(grid: OccupancyGrid, xy, angle: float, max_m: float = 3.0) ->
         if run < max_m - 1.5 * grid.params.resolution_m:   # free_run's last step is max_m less a cell
             out[i] = xy + sign * run * n
     return out
+
+
+def corridor_axis(grid: OccupancyGrid, xy, angle: float, probe_m: float = 0.5) -> tuple[float, np.ndarray] | None:
+    """Which way a corridor runs at xy, of angle (rad) and its perpendicular:
+    the one across which grid sees both walls (corridor_walls) at xy and
+    probe_m either way along it, with the walls at xy; None if neither or
+    both do. Its box cannot say: a chair entering a hallway from a side
+    door has a square box there, and its reach measured along the wrong
+    axis ran through the office behind it and the room across, which then
+    held the box that way (po-01: the hallway from y = -4.9 to 7.3, "the
+    kitchen down the hallway" in the rooms beside the start). Standing in a
+    doorway, its jambs are walls on both sides of the way through it, for
+    only a wall's thickness: hence the probes along."""
+    xy = np.asarray(xy, float)
+    found = []
+    for a in (angle, angle + np.pi / 2):
+        d = probe_m * np.array([np.cos(a), np.sin(a)])
+        walls = [corridor_walls(grid, xy + k * d, a) for k in (0.0, -1.0, 1.0)]
+        if all(np.isfinite(w).all() for w in walls):
+            found.append((a, walls[0]))
+    return found[0] if len(found) == 1 else None

@@ -25,7 +25,7 @@ from ..observer.tag_pose import face_normal_xy
 from ..runtime import Process
 from .filter import FilterParams, SemanticMapFilter
 from .messages import grid_message, semantic_map_message
-from .occupancy import CORRIDOR_TYPES, GridParams, OccupancyGrid, corridor_reach, corridor_walls, scan_endpoints
+from .occupancy import CORRIDOR_TYPES, GridParams, OccupancyGrid, corridor_axis, corridor_reach, scan_endpoints
 from .relations import MODEL_PATH, RelationModel
 
 
@@ -111,9 +111,11 @@ class Mapper(Process):
             nid = f.add_node(x, y, yaw, msg.region_type, bool(msg.transition), float(msg.confidence), support)
             rid = f.topo.node_region[nid]
             if msg.region_type in CORRIDOR_TYPES and rid >= 0 and self.grid is not None:
-                angle = f.topo.regions[rid].angle
-                f.extend_region(rid, corridor_reach(self.grid, (x, y), angle, self.lidar_max_range),
-                                corridor_walls(self.grid, (x, y), angle))
+                found = corridor_axis(self.grid, (x, y), f.topo.regions[rid].angle)
+                if found is not None:
+                    angle, walls = found
+                    f.extend_region(rid, corridor_reach(self.grid, (x, y), angle, self.lidar_max_range),
+                                    walls, angle)
             self.worst_update_ms = max(self.worst_update_ms, (time.perf_counter() - t0) * 1e3)
             self.counts["nodes"] += 1
         if msg.nseen:

@@ -172,22 +172,24 @@ class ObservedTopology:
         self.node_region.append(region.id)
         return nid, region.id, new
 
-    def extend(self, rid: int, points, walls=None) -> bool:
+    def extend(self, rid: int, points, walls=None, angle: float | None = None) -> bool:
         """Points (N, 2) the LIDAR saw region rid, the one the chair is in,
         free to (its corridor seen along its length before the chair drives
         it): the region keeps the farthest one at each end of its long axis,
         and its box grows to them, along the walls as add_node refits it.
-        walls (2, 2): the corridor's two walls across from the chair's node,
-        measured across its box's long axis now (ObservedRegion.refit).
-        Returns whether the box changed."""
+        walls (2, 2): the corridor's two walls across from the chair's node
+        (ObservedRegion.refit). angle: the axis both were measured along
+        (occupancy.corridor_axis; the box's long axis if None). Returns
+        whether the box changed."""
         region = self.regions[rid]
-        axis = np.array([np.cos(region.angle), np.sin(region.angle)])
+        angle = region.angle if angle is None else float(angle)
+        axis = np.array([np.cos(angle), np.sin(angle)])
         pts = np.asarray(region.reach + [tuple(q) for q in np.asarray(points, float)], float).reshape(-1, 2)
         along = (pts - region.center) @ axis
         old = (region.center.copy(), region.half.copy())
         region.reach = [tuple(pts[int(np.argmin(along))]), tuple(pts[int(np.argmax(along))])]
         if walls is not None:
-            region.walls.append((region.angle, np.asarray(walls, float)))
+            region.walls.append((angle, np.asarray(walls, float)))
         region.refit(self.params.region_pad_m, self.wall_axis)
         return not (np.allclose(old[0], region.center) and np.allclose(old[1], region.half))
 
