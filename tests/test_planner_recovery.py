@@ -223,3 +223,34 @@ def test_a_back_out_that_frees_the_chair_starts_the_count_again():
     assert f.state == FOLLOWING and f.recoveries == 2
     blocked_until_backed_out(1.2, t)                        # and none before this one
     assert f.state == FAILED and f.recoveries == 2 and "1 back-outs in a row" in f.message
+
+
+def test_a_chair_pressed_against_what_the_lidars_do_not_see_backs_out(world):
+    """A low box on the hallway's floor, below the LIDARs' plane, across the
+    way to the lab: the chair drives into it, and odometry shows no motion
+    for all it commands. It backs out after stuck_s, tries again, and after
+    max_recoveries gives up: it never pushes longer than stuck_s (it pushed
+    for the whole 600 s before)."""
+    walls = _wall_points(world, near=(4.0, 1.2), radius=4.0)
+    box = np.array([[4.3, 0.3], [4.7, 2.1]])                 # x0, y0 / x1, y1: invisible
+    f = _wedged_follower(world, np.array([3.0, 1.2, 0.0]))
+    pose, t, pushed, longest, reversed_ = np.array([3.0, 1.2, 0.0]), 0.0, 0, 0, False
+    while f.state == FOLLOWING and t < 200.0:
+        f.set_obstacles("LIDAR_FRONT", _in_body(walls, pose), t)
+        if f.due(t):
+            f.decide(t)
+        v, w = f.control(t)
+        reversed_ |= v < 0
+        new = _step(pose, v, w)
+        corners = new[:2] + _in_body(np.array([[P.front_m, P.half_width_m], [P.front_m, -P.half_width_m]]),
+                                     np.array([0.0, 0.0, -new[2]]))
+        hits = ((corners >= box[0]) & (corners <= box[1])).all(axis=1).any()
+        if hits and (v or w):
+            pushed += 1
+            longest = max(longest, pushed)
+        else:
+            pose, pushed = new, 0
+        f.set_pose(*pose)
+        t += DT
+    assert reversed_ and 0 < longest * DT <= f.params.stuck_s + 3 * DT, longest * DT
+    assert f.state == FAILED and "back-outs in a row" in f.message, f.message
