@@ -92,13 +92,13 @@ def landmark_corners(lm) -> np.ndarray:
     return lm.at + local @ np.array([[c, s], [-s, c]])
 
 
-def box_signed_distance(pts: np.ndarray, lm) -> np.ndarray:
-    """Signed distance (m) of points (..., 2) to a landmark's footprint box:
-    positive outside, negative inside."""
-    c, s = np.cos(lm.yaw), np.sin(lm.yaw)
-    d = pts - lm.at
+def box_signed_distance(pts: np.ndarray, center, yaw: float, size) -> np.ndarray:
+    """Signed distance (m) of points (..., 2) to the box of the given centre,
+    yaw and size (length, width): positive outside, negative inside."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    d = pts - np.asarray(center, float)[:2]
     q = np.abs(np.stack([d[..., 0] * c + d[..., 1] * s, -d[..., 0] * s + d[..., 1] * c], axis=-1)) \
-        - 0.5 * np.asarray(lm.size[:2], float)
+        - 0.5 * np.asarray(size, float)[:2]
     return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(-1), 0.0)
 
 
@@ -147,7 +147,7 @@ def build_grid(world, clearance: float | None = None, resolution: float = DEFAUL
         # pushed against nothing for minutes.) The exact distance keeps the
         # field 1-Lipschitz, which the kinematic chair's bounded checks rely on.
         cells = lo + resolution * np.stack(np.meshgrid(np.arange(W), np.arange(H)), axis=-1)
-        to_landmark = np.min([box_signed_distance(cells, lm) for lm in world.landmarks], axis=0)
+        to_landmark = np.min([box_signed_distance(cells, lm.at, lm.yaw, lm.size) for lm in world.landmarks], axis=0)
         dist = np.minimum(dist, np.maximum(to_landmark + 0.5 * world.wall_thickness, 0.0))
     grid = FloorGrid(lo, resolution, (dist > clearance) & inside, inside, dist)
     world._cache[key] = grid
@@ -172,17 +172,14 @@ def _exact_near_walls(dist, inside, walls, half: float, lo, resolution: float, r
     H, W = dist.shape
     exact = np.full(dist.shape, np.inf)
     for a, b in walls:
-        length = float(np.linalg.norm(b - a))
-        d = (b - a) / max(length, 1e-12)
         c0, r0 = np.maximum(np.floor((np.minimum(a, b) - reach - lo) / resolution).astype(int), 0)
         c1, r1 = np.minimum(np.ceil((np.maximum(a, b) + reach - lo) / resolution).astype(int) + 1, [W, H])
         cc, rr = np.meshgrid(np.arange(c0, c1), np.arange(r0, r1))
-        rx, ry = lo[0] + resolution * cc - a[0], lo[1] + resolution * rr - a[1]
-        u, v = rx * d[0] + ry * d[1], np.abs(rx * d[1] - ry * d[0])
+        cells = lo + resolution * np.stack([cc, rr], axis=-1)
         # half a wall plus the signed distance to the box (inside, less than half
         # a wall: 0 on the centre line): 1-Lipschitz, as the bounded checks need
-        ex, ey = np.abs(u - 0.5 * length) - 0.5 * length, v - half
-        box = half + np.hypot(np.maximum(ex, 0.0), np.maximum(ey, 0.0)) + np.minimum(np.maximum(ex, ey), 0.0)
+        box = half + box_signed_distance(cells, 0.5 * (a + b), float(np.arctan2(*(b - a)[::-1])),
+                                         (float(np.linalg.norm(b - a)), 2 * half))
         np.minimum(exact[r0:r1, c0:c1], box, out=exact[r0:r1, c0:c1])
     near = inside & (exact <= reach + half)
     dist[near] = exact[near]

@@ -33,7 +33,7 @@ class ObservedRegion:
     half: np.ndarray = None
     axis: float | None = None    # the wall direction its box was fitted to (None: none known)
     reach: list = field(default_factory=list)    # the farthest points the LIDAR saw it free to
-    walls: list = field(default_factory=list)    # per node of a corridor: (long axis, (2, 2) its walls across; NaN: none)
+    walls: list = field(default_factory=list)    # per node of a corridor: (long axis, (2, 2) its walls across)
 
     def refit(self, pad: float, axis: float | None) -> None:
         """Box of its samples: nodes reach pad metres past themselves, wall
@@ -52,7 +52,7 @@ class ObservedRegion:
         walls = [pts for angle, pts in self.walls if abs(np.sin(angle - self.angle)) < 0.2]   # across this box
         if not walls:
             return
-        off = ((np.array(walls) - self.center) @ n).ravel()          # NaN: none seen
+        off = ((np.array(walls) - self.center) @ n).ravel()
         below, above = off[off < 0.0], off[off > 0.0]
         lo = max(-self.half[1], float(np.median(below))) if len(below) else -self.half[1]
         hi = min(self.half[1], float(np.median(above))) if len(above) else self.half[1]
