@@ -310,7 +310,7 @@ def test_a_known_kitchen_anchors_the_hallway_it_is_down(model):
 
 
 @pytest.mark.parametrize("kitchen_xy, grounded_at_least, grounded_at_most", [
-    ((22.0, 4.0), 0.9, 1.0),     # the kitchen at the hallway's far end: it is the one
+    ((22.0, 2.5), 0.9, 1.0),     # the kitchen at the hallway's far end, entered by its door: it is the one
     ((2.0, 10.0), 0.0, 0.2),     # a kitchen behind the office is not "down the hallway"
 ])
 def test_a_visited_kitchen_is_grounded_only_if_it_fits_the_relation(model, drive, kitchen_xy,

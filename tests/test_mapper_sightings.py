@@ -7,7 +7,7 @@ import pytest
 
 from mapper_drive import PAPER_OFFICE_ROUTE, feed, observe_drive, paper_office
 from procs.mapper.filter import FilterParams, SemanticMapFilter
-from procs.mapper.geometry import box_gap, overlap_share, signed_distance
+from procs.mapper.geometry import bound_side, box_gap, cut_off, overlap_share, signed_distance
 from procs.mapper.messages import semantic_map_message
 from procs.mapper.symbols import HYPOTHESIS_ID_BASE
 from procs.mapper.topology import SIGHTED_ID_BASE, ObservedTopology, sighted_box
@@ -192,3 +192,54 @@ def test_a_tag_facing_away_from_a_room_of_its_type_is_another_room():
     assert topo.regions[new].center[0] > 4.05
     assert topo.add_sighted(45, "office", (3.95, 3.4), (2.0, 3.5), (2.25, 2.0), facing=(-1.0, 0.0)) is None
     assert set(topo.regions) == {office, new}
+
+
+@pytest.mark.parametrize("entry_y, edge_y", [(2.45, 2.40), (1.7, 1.95)])
+def test_a_room_entered_from_a_corridor_ends_at_the_door_it_was_entered_by(entry_y, edge_y):
+    """The kitchen's first node lies in its doorway, and a node's box reaches
+    0.75 m past it: the kitchen reached into the hallway, where the chair,
+    short of the door, stood inside it (po-01). Its box now ends where the
+    chair crossed into it (the observer calls that at the wall; 0.05 m of
+    margin), and never reaches into the hallway's box (its nodes' 0.75 m,
+    within the walls): a crossing called early, 0.7 m short of the door,
+    is cut there. The kitchen keeps its depth."""
+    topo = ObservedTopology()
+    topo.set_wall_axis(0.0)
+    for i, x in enumerate((18.0, 19.0, 20.0, 21.0, 22.0)):
+        topo.add_node(x, 1.2, 0.0, "hallway", i == 0, {})
+        topo.extend(topo.current_region, [(0.0, 1.2), (24.0, 1.2)], [(x, 0.0), (x, 2.4)], 0.0)
+    hall = topo.regions[topo.current_region]
+    assert hall.center[1] + hall.half[1] == pytest.approx(1.95)
+    for i, y in enumerate((entry_y, 3.2, 3.95, 4.7)):
+        topo.add_node(22.0, y, np.pi / 2, "kitchen", i == 0, {})
+    kitchen = topo.regions[topo.current_region]
+    ex, ey = _extent(kitchen.angle, kitchen.half)
+    assert kitchen.center[1] - ey == pytest.approx(edge_y)              # was entry_y - 0.75
+    assert kitchen.center[1] + ey == pytest.approx(4.7 + 0.75)
+    assert 2 * ex == pytest.approx(1.5)
+
+
+def test_cut_off_keeps_the_most_of_a_box_and_leaves_apart_or_skew_boxes_alone():
+    room = (np.array([22.0, 3.0]), 0.0, np.array([1.0, 1.5]))           # x 21..23, y 1.5..4.5
+    hall = (np.array([12.0, 1.2]), 0.0, np.array([12.0, 1.2]))          # y 0..2.4
+    c, a, h = cut_off(*room, hall)
+    ex, ey = _extent(a, h)
+    assert (c[1] - ey, c[1] + ey, c[0] - ex, c[0] + ex) == pytest.approx((2.4, 4.5, 21.0, 23.0))
+    far = (np.array([12.0, -5.0]), 0.0, np.array([12.0, 1.2]))
+    assert cut_off(*room, far)[0] == pytest.approx(room[0])
+    skew = (np.array([12.0, 1.2]), 0.5, np.array([12.0, 1.2]))
+    assert cut_off(*room, skew)[0] == pytest.approx(room[0])
+    inside = (np.array([22.0, 3.0]), 0.0, np.array([5.0, 5.0]))         # nothing would be left
+    assert cut_off(*room, inside)[2] == pytest.approx(room[2])
+
+
+def test_bound_side_moves_the_side_facing_back_to_the_point():
+    room = (np.array([22.0, 3.0]), 0.0, np.array([1.0, 1.5]))           # x 21..23, y 1.5..4.5
+    c, a, h = bound_side(*room, (22.0, 2.4), (0.0, -1.0), margin=0.0)
+    ex, ey = _extent(a, h)
+    assert (c[1] - ey, c[1] + ey, c[0] - ex, c[0] + ex) == pytest.approx((2.4, 4.5, 21.0, 23.0))
+    assert bound_side(*room, (22.0, 1.0), (0.0, -1.0))[0] == pytest.approx(room[0])      # not beyond it
+    assert bound_side(*room, (22.0, 2.4), (0.7, -0.7))[0] == pytest.approx(room[0])      # crossed at a slant
+    c, a, h = bound_side(*room, (22.0, 4.4), (0.0, -1.0), margin=0.0, min_depth=1.5)
+    ex, ey = _extent(a, h)
+    assert (c[1] - ey, c[1] + ey) == pytest.approx((4.4, 5.9))        # the far side moves on

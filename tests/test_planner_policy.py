@@ -110,9 +110,22 @@ def test_features_describe_action_and_landmark(office):
     assert phi[to_k, 0, col("end_inside")] == 1 and phi[to_k, 0, col("enters")] == 1
     assert phi[east, 0, col("c_inside_frac")] > 0.9          # down the hallway, inside it
     assert phi[0, 0, col("is_stop")] == 1 and phi[0, 0, col("length")] == 0
-    assert phi[0, 0, col("stop_inside")] == 0 and phi[0, 0, col("stop_dist")] > 0
+    assert phi[0, 0, col("stop_arrival")] == 0 and phi[0, 0, col("stop_dist")] > 0
     assert phi[to_k, 0, col("length")] * 10 == pytest.approx(actions[to_k].length)
     assert actions[to_k].turn > 1.0                          # it turns north into the room
+
+
+@pytest.mark.parametrize("depth_m, arrival", [(0.1, 0.2), (0.25, 0.5), (1.0, 1.0)])
+def test_stop_counts_towards_arrival_with_the_depth_inside(office, depth_m, arrival):
+    """Stop's arrival feature ramps from 0 at the landmark's edge to 1 at the
+    depth where the expert stops: a 0/1 "inside" made stop as good just past
+    a mapped kitchen's edge, where the chair crossed its door, as in it."""
+    # the chair at (12, 1.2), a 3 m square kitchen whose south edge lies depth_m below it
+    b, actions, beh, chair = _hallway_state(office, [[12.0, 1.2 - depth_m + 1.5]], [1.0])
+    phi = action_features(actions, b, beh.steps[0], beh, chair)
+    col = FEATURE_NAMES.index
+    assert phi[0, 0, col("stop_arrival")] == pytest.approx(arrival)
+    assert phi[0, 0, col("stop_depth")] == pytest.approx(depth_m)
 
 
 def test_belief_space_reasoning_differs_from_most_likely_sample(office):

@@ -99,6 +99,67 @@ def overlap_share(c1, a1, h1, c2, a2, h2) -> np.ndarray:
     return inter / np.maximum(np.prod(2.0 * e, axis=-1), 1e-12)
 
 
+def cut_off(center, angle: float, half, other, min_half: float = 0.3):
+    """Box (center, angle, half) moved back on one side so that it does not
+    overlap box other (center, angle, half): of the four sides, the move
+    that keeps the most of it, and keeps at least min_half of each half
+    extent. The box unchanged when the two do not overlap, are not parallel
+    or perpendicular (within about 3 degrees: the mapper fits both to the
+    walls), or no move keeps enough. Returns (center, angle, half), long
+    axis first."""
+    center, half = np.asarray(center, float), np.asarray(half, float)
+    oc, oa, oh = (np.asarray(x, float) for x in other)
+    rel = float(oa) - float(angle)
+    if abs(np.sin(2.0 * rel)) > 0.1:
+        return center, float(angle), half
+    d = to_box_frame(oc, center, angle)
+    cos, sin = abs(np.cos(rel)), abs(np.sin(rel))
+    e = np.array([cos * oh[0] + sin * oh[1], sin * oh[0] + cos * oh[1]])
+    lo, hi = -half, half.copy()
+    if np.any(d + e <= lo) or np.any(d - e >= hi):
+        return center, float(angle), half
+    # per axis, the extent left when the low side moves up to other's far
+    # edge, or the high side down to its near edge
+    options = [(k, d[k] + e[k], hi[k]) for k in (0, 1)] + [(k, lo[k], d[k] - e[k]) for k in (0, 1)]
+    options = [o for o in options if o[2] - o[1] >= 2.0 * min_half]
+    if not options:
+        return center, float(angle), half
+    k, a, b = max(options, key=lambda o: (o[2] - o[1]) / (hi[o[0]] - lo[o[0]]))
+    lo[k], hi[k] = a, b
+    center = center + rotate((lo + hi) / 2.0, angle)
+    half = (hi - lo) / 2.0
+    if half[1] > half[0]:
+        half, angle = half[::-1].copy(), float(angle) + np.pi / 2
+    return center, float(np.arctan2(np.sin(angle), np.cos(angle))), half
+
+
+def bound_side(center, angle: float, half, point, toward, margin: float = 0.05,
+               min_depth: float = 0.0, min_cos: float = 0.85):
+    """Box (center, angle, half) whose side facing the unit direction toward
+    (on the axis toward lies along, within acos(min_cos); else the box
+    unchanged) is moved back to margin past point, if it reaches beyond
+    it. The opposite side moves on, if need be, to keep the box at least
+    min_depth deep along that axis. Returns (center, angle, half), long
+    axis first."""
+    center, half = np.asarray(center, float), np.asarray(half, float)
+    axes = rotate(np.eye(2), angle)                   # rows: the box's unit axes
+    along = axes @ np.asarray(toward, float)
+    k = int(np.argmax(np.abs(along)))
+    if abs(along[k]) < min_cos:
+        return center, float(angle), half
+    s = 1.0 if along[k] > 0 else -1.0                 # in s-flipped coordinates the side is the high one
+    q = s * float(to_box_frame(np.asarray(point, float), center, angle)[k])
+    near = min(half[k], q + margin)
+    far = min(-half[k], near - min_depth)
+    lo, hi = -half, half.copy()
+    lo[k], hi[k] = sorted((s * near, s * far))
+    center = center + rotate((lo + hi) / 2.0, angle)
+    half = (hi - lo) / 2.0
+    if half[1] > half[0]:
+        half, angle = half[::-1].copy(), float(angle) + np.pi / 2
+    return center, float(np.arctan2(np.sin(angle), np.cos(angle))), half
+
+
 def segment_hits_box(a: np.ndarray, b: np.ndarray, center, angle, half, samples: int = 16) -> np.ndarray:
     """Whether the segment a->b passes inside the box (sampled every 1/samples)."""
     t = np.linspace(0.0, 1.0, samples)[:, None]

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import wrap_angle
-from .geometry import box_from_points, box_gap, overlap_share, rotate, signed_distance, to_box_frame
+from .geometry import bound_side, box_from_points, box_gap, cut_off, overlap_share, rotate, signed_distance, to_box_frame
 
 #: a sighted region's id is SIGHTED_ID_BASE + its order of sighting (0, 1, ...): above
 #: any node id (a node every 0.75 m: 375 km of driving) and below the hypotheses' 10^6
@@ -34,20 +34,39 @@ class ObservedRegion:
     axis: float | None = None    # the wall direction its box was fitted to (None: none known)
     reach: list = field(default_factory=list)    # the farthest points the LIDAR saw it free to
     walls: list = field(default_factory=list)    # per node of a corridor: (long axis, (2, 2) its walls across)
+    entry: tuple | None = None   # (x, y, yaw) of the node where the chair first crossed into it
 
-    def refit(self, pad: float, axis: float | None) -> None:
+    def refit(self, pad: float, axis: float | None, keep_out=()) -> None:
         """Box of its samples: nodes reach pad metres past themselves, wall
         tags and the reach none; its sides along axis (the building's wall
         direction) when known. A corridor's box is then no wider than the
         walls seen across it (on each side of its centre line, the median
         over its nodes): a node in a doorway would pad it into the room,
-        where a room seen through the door then has no space."""
+        where a room seen through the door then has no space. Any other
+        region's box is cut off the boxes keep_out (the corridors it adjoins,
+        (center, angle, half) each): its first node, in the doorway, padded
+        it into the corridor, where the chair, short of the door, stood
+        inside the kitchen it was sent to and stopped (po-01). And every
+        region's box ends where the chair first crossed into it (entry, on
+        the side it came from; at least two pads deep): the observer calls the crossing at the
+        wall, in the odometry the chair's pose is in, while a corridor's
+        box is fitted along tens of metres of drifting odometry and, at its
+        far end, was half a metre off the wall it is bounded by."""
         self.axis = axis
         pts = self.points + self.reach
         pads = np.where(self.on_wall + [True] * len(self.reach), 0.05, pad)
         self.center, self.angle, self.half = box_from_points(np.array(pts), pads, axis)
-        if not self.walls:
-            return
+        if self.walls:
+            self._within_walls()
+        for box in () if self.walls else keep_out:
+            self.center, self.angle, self.half = cut_off(self.center, self.angle, self.half, box)
+        if self.entry is not None:
+            x, y, yaw = self.entry
+            self.center, self.angle, self.half = bound_side(
+                self.center, self.angle, self.half, (x, y), (-np.cos(yaw), -np.sin(yaw)), min_depth=2.0 * pad)
+
+    def _within_walls(self) -> None:
+        """A corridor's box narrowed to the walls seen across it (refit)."""
         n = np.array([-np.sin(self.angle), np.cos(self.angle)])
         walls = [pts for angle, pts in self.walls if abs(np.sin(angle - self.angle)) < 0.2]   # across this box
         if not walls:
@@ -98,7 +117,7 @@ class ObservedTopology:
         self.wall_axis = axis
         for r in self.regions.values():
             if r.node_ids and (r.id == self.current_region or (r.axis is None and axis is not None)):
-                r.refit(self.params.region_pad_m, axis)
+                self._refit(r)
             elif not r.node_ids and r.axis is None and axis is not None:
                 # a region only sighted has one tag, no nodes: its placed box turns about the
                 # tag to the walls (the face's direction it was placed by is a noisy estimate)
@@ -106,6 +125,15 @@ class ObservedTopology:
                 turn = float(turns[0])     # the smallest turn (a box is the same every quarter turn)
                 tag = np.asarray(r.points[0], float)
                 r.center, r.angle, r.axis = tag + rotate(r.center - tag, turn), r.angle + turn, axis
+
+    def _refit(self, region: ObservedRegion) -> None:
+        """region.refit to the wall direction, cut off the corridors it has a
+        transition with (their boxes stop at the walls the LIDAR saw)."""
+        ends = [b for a, b in self.transitions if a == region.id] + \
+            [a for a, b in self.transitions if b == region.id]
+        corridors = [self.regions[k] for k in ends if self.regions[k].walls]
+        region.refit(self.params.region_pad_m, self.wall_axis,
+                     [(c.center, c.angle, c.half) for c in corridors])
 
     def current_type(self) -> str:
         """Type of the region the last node joined ("" if none)."""
@@ -155,6 +183,8 @@ class ObservedTopology:
                 edge = (min(cur.id, rid), max(cur.id, rid))
                 if edge not in self.transitions:
                     self.transitions.append(edge)
+                if self.regions[rid].entry is None:
+                    self.regions[rid].entry = (float(x), float(y), float(yaw))
             self.current_region = rid
         region = self.regions.get(self.current_region) if region_type else None
         if region is None:
@@ -168,7 +198,7 @@ class ObservedTopology:
                 region.tag_ids.add(tid)
                 region.points.append((float(tx), float(ty)))
                 region.on_wall.append(True)
-        region.refit(self.params.region_pad_m, self.wall_axis)
+        self._refit(region)
         self.node_region.append(region.id)
         return nid, region.id, new
 
@@ -190,7 +220,7 @@ class ObservedTopology:
         region.reach = [tuple(pts[int(np.argmin(along))]), tuple(pts[int(np.argmax(along))])]
         if walls is not None:
             region.walls.append((angle, np.asarray(walls, float)))
-        region.refit(self.params.region_pad_m, self.wall_axis)
+        self._refit(region)
         return not (np.allclose(old[0], region.center) and np.allclose(old[1], region.half))
 
     def add_sighted(self, tag_id: int, region_type: str, tag_xy, chair_xy, half, facing=None) -> int | None:

@@ -18,13 +18,13 @@ import numpy as np
 from sim.geometry import distance_to_boundary
 
 from .belief import Belief
-from .features import ground
+from .features import ARRIVE_DEPTH_M, ground
 from .gridplan import distances_from
 from .truemap import floor_planning_grid
 
 
 class Expert:
-    def __init__(self, world, direction, resolution: float = 0.1, arrive_inset_m: float = 0.5,
+    def __init__(self, world, direction, resolution: float = 0.1, arrive_inset_m: float = ARRIVE_DEPTH_M,
                  min_progress_m: float = 0.5):
         from sim.floorgrid import goal_mask
         self.world, self.direction = world, direction

@@ -34,7 +34,7 @@ FEATURE_NAMES = (
     "length", "turn", "unknown_frac", *(f"is_{k}" for k in KINDS),
     "present", "observed", "area",
     "d_start", "d_end", "d_delta", "enters", "end_inside", "end_depth",
-    "stop_inside", "stop_depth", "stop_dist", "stop_absent",
+    "stop_arrival", "stop_depth", "stop_dist", "stop_absent",
     "obs_d_end", "obs_d_delta", "obs_end_depth",
     "c_present", "c_inside_frac", "c_delta",
 )
@@ -42,6 +42,7 @@ D = len(FEATURE_NAMES)
 DIST_SCALE_M = 10.0      # distances enter the features in units of 10 m
 AREA_SCALE_M2 = 50.0
 DEPTH_CAP_M = 1.5        # depth inside a landmark counts up to this (m)
+ARRIVE_DEPTH_M = 0.5     # the expert stops this deep inside its goal (m)
 PATH_POINTS = 12         # points at which a path is tested against landmarks
 _FAR = np.array([[1e6, 1e6], [1e6 + 1, 1e6], [1e6, 1e6 + 1]])  # stands in for an absent landmark
 
@@ -157,7 +158,7 @@ def action_features(actions, belief: Belief, step: Step, behaviour: Behaviour, c
     phi[:, :, col["enters"]] = inside.any(1).T.astype(float)
     phi[:, :, col["end_inside"]] = end_in
     phi[:, :, col["end_depth"]] = np.minimum(depth[1:], DEPTH_CAP_M)
-    phi[:, :, col["stop_inside"]] = is_stop[:, None] * end_in
+    phi[:, :, col["stop_arrival"]] = is_stop[:, None] * np.minimum(depth[1:] / ARRIVE_DEPTH_M, 1.0)
     phi[:, :, col["stop_depth"]] = is_stop[:, None] * np.minimum(depth[1:], DEPTH_CAP_M)
     phi[:, :, col["stop_dist"]] = is_stop[:, None] * d0[None, :]
     phi[:, :, col["stop_absent"]] = is_stop[:, None] * (1.0 - present)
