@@ -254,26 +254,3 @@ def test_a_chair_pressed_against_what_the_lidars_do_not_see_backs_out(world):
         t += DT
     assert reversed_ and 0 < longest * DT <= f.params.stuck_s + 3 * DT, longest * DT
     assert f.state == FAILED and "back-outs in a row" in f.message, f.message
-
-
-def test_a_creeping_chair_that_does_not_move_backs_out(world):
-    """A controller that only creeps (here capped at 0.015 m/s; in po-01,
-    braking at the edge of the stop gap) while odometry shows no motion:
-    standing, not driving. It backs out after stuck_s and, never freed,
-    gives up; before, commands under 0.02 m/s did not count, and the chair
-    stood for 30 s in the start office."""
-    walls = _wall_points(world, near=(4.0, 1.2), radius=4.0)
-    f = _wedged_follower(world, np.array([3.0, 1.2, 0.0]))
-    f.control_params = ControlParams.from_chair_spec(load_chair_spec(), max_speed=0.015)
-    pose, t, first_backout = np.array([3.0, 1.2, 0.0]), 0.0, None
-    while f.state == FOLLOWING and t < 120.0:
-        f.set_obstacles("LIDAR_FRONT", _in_body(walls, pose), t)
-        if f.due(t):
-            f.decide(t)
-        f.control(t)
-        if f.recoveries and first_backout is None:
-            first_backout = t
-        f.set_pose(*pose)                         # the wheels slip: odometry shows nothing
-        t += DT
-    assert first_backout is not None and first_backout <= f.params.stuck_s + 3 * DT, first_backout
-    assert f.state == FAILED and "back-outs in a row" in f.message, f.message

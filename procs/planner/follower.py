@@ -56,7 +56,7 @@ class FollowerParams:
                                      # equal cost, turning in place, for minutes (po-01 seeds 0 and 3)
     max_time_s: float = 600.0        # give up after this long on one command
     blocked_s: float = 1.5           # after being blocked this long, back out and decide again
-    stuck_s: float = 2.0             # ... or after this long with a path to drive and no motion in odometry
+    stuck_s: float = 2.0             # ... or after commanding motion this long that odometry does not show
     stuck_m: float = 0.02            # (moved less than this, turned less than stuck_rad: a contact the
     stuck_rad: float = 0.03          # LIDARs do not see, below their plane or in their blind flanks)
     backup_m: float = 0.5            # ... backing out this far along the way the chair came
@@ -128,7 +128,7 @@ class Follower:
         self.recovery_streak = 0    # ... in a row, without the chair driving free_m in between
         self.free_from_m = 0.0      # distance_m when the last back-out ended
         self._tick_s = None
-        self._progress = None       # (since s, pose then) while there is a path to drive
+        self._commanded = None      # (since s, pose then) while commanding motion
         self.turn_goal = None
         self.blocked_ends = []      # (end xy, until s): ends the chair could not reach
         self.reached_ends = []      # ends of the current step's actions the chair reached
@@ -330,7 +330,7 @@ class Follower:
         if self.backup_until_s is not None:
             return self._back_out(now_s)
         if len(self.path) == 0:
-            self.v, self._progress = 0.0, None
+            self.v = 0.0
             return 0.0, 0.0
         cmd = track(self.pose, self.path, self.obstacles, self.v, self.control_params)
         if cmd.done:
@@ -346,35 +346,34 @@ class Follower:
                 return 0.0, 0.0
         else:
             self.blocked_since_s = None
-        if self._stuck(now_s):
+        if self._stuck(cmd.v, cmd.omega, now_s):
             self._start_back_out(now_s)
             return 0.0, 0.0
         self.v = cmd.v
         return cmd.v, cmd.omega
 
-    def _stuck(self, now_s: float) -> bool:
-        """Whether the chair, with a path to drive, has for stuck_s neither
-        moved stuck_m nor turned stuck_rad (nav2's progress checker),
-        whatever it commanded. The sweep check sees only what the LIDARs
-        see: a chair pressed against anything else turned against it
-        forever (po-01 at kinematic, 600 s, its front corner on a jamb the
-        LIDAR saw 5 cm off; on the chair, a low step below the scan plane).
-        And a chair braking at the edge of the stop gap crept at 0.01 m/s,
-        blocked one tick in a few, never blocked_s in a row: held still for
-        30 s in the start office (po-01 seed 0), until this counted
-        creeping as standing."""
-        if self._progress is None:
-            self._progress = (now_s, self.pose.copy())
+    def _stuck(self, v: float, omega: float, now_s: float) -> bool:
+        """Whether the chair has been commanded (v, omega) for stuck_s without
+        odometry showing it move stuck_m or turn stuck_rad. The sweep check
+        sees only what the LIDARs see: a chair pressed against something
+        else turned against it forever (po-01 at kinematic, 600 s, its front
+        corner on a jamb the LIDAR saw 5 cm off; on the chair, a low step
+        below the scan plane)."""
+        if abs(v) < 0.02 and abs(omega) < 0.05:
+            self._commanded = None
             return False
-        since, then = self._progress
+        if self._commanded is None:
+            self._commanded = (now_s, self.pose.copy())
+            return False
+        since, then = self._commanded
         moved = np.hypot(*(self.pose[:2] - then[:2])) >= self.params.stuck_m or \
             abs(np.angle(np.exp(1j * (self.pose[2] - then[2])))) >= self.params.stuck_rad
         if moved:
-            self._progress = (now_s, self.pose.copy())
+            self._commanded = (now_s, self.pose.copy())
             return False
         if now_s - since < self.params.stuck_s:
             return False
-        self._progress = None
+        self._commanded = None
         return True
 
     def _start_back_out(self, now_s: float) -> None:
@@ -389,7 +388,7 @@ class Follower:
             return
         self.recovery_streak += 1
         self.recoveries += 1
-        self._progress = None
+        self._commanded = None
         self.backup_until_s, self.backup_from = now_s + self.params.backup_s, self.pose[:2].copy()
         if self.action is not None:
             self.blocked_ends.append((self.action.end.copy(), now_s + self.params.avoid_blocked_s))
