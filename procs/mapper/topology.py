@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import wrap_angle
-from .geometry import bound_side, box_from_points, box_gap, cut_off, overlap_share, rotate, signed_distance, to_box_frame
+from .geometry import (bound_side, box_from_points, box_gap, cut_off, overlap_share, rotate, signed_distance,
+                       to_box_frame)
 
 #: a sighted region's id is SIGHTED_ID_BASE + its order of sighting (0, 1, ...): above
 #: any node id (a node every 0.75 m: 375 km of driving) and below the hypotheses' 10^6
@@ -48,10 +49,10 @@ class ObservedRegion:
         it into the corridor, where the chair, short of the door, stood
         inside the kitchen it was sent to and stopped (po-01). And every
         region's box ends where the chair first crossed into it (entry, on
-        the side it came from; at least two pads deep): the observer calls the crossing at the
-        wall, in the odometry the chair's pose is in, while a corridor's
-        box is fitted along tens of metres of drifting odometry and, at its
-        far end, was half a metre off the wall it is bounded by."""
+        the side it came from; at least two pads deep): the observer calls
+        the crossing at the wall, in the odometry the chair's pose is in,
+        while a corridor's box is fitted along tens of metres of drifting
+        odometry and need not lie on its wall at the far end."""
         self.axis = axis
         pts = self.points + self.reach
         pads = np.where(self.on_wall + [True] * len(self.reach), 0.05, pad)
