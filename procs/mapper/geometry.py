@@ -34,12 +34,30 @@ def box_from_points(points: np.ndarray, pad, axis: float | None = None) -> tuple
     lo, hi = (local - pad).min(axis=1), (local + pad).max(axis=1)      # (A, 2)
     size = hi - lo
     best = int(np.argmin(size[:, 0] * size[:, 1] + 1e-9 * np.arange(len(angles))))
-    angle, mid, half = float(angles[best]), (lo[best] + hi[best]) / 2, size[best] / 2
-    center = mean + rotate(mid, angle)
+    return box_of_extents(mean, float(angles[best]), lo[best], hi[best])
+
+
+def box_of_extents(origin, angle: float, lo, hi) -> tuple[np.ndarray, float, np.ndarray]:
+    """The box spanning lo..hi (2,) along the axes of the frame at origin
+    turned by angle, as (center, angle, half), long axis first."""
+    return long_axis_first(np.asarray(origin, float) + rotate((lo + hi) / 2, angle), angle, (hi - lo) / 2)
+
+
+def long_axis_first(center, angle: float, half) -> tuple[np.ndarray, float, np.ndarray]:
+    """(center, angle, half) with half[0] >= half[1] (turned a quarter if
+    need be) and the angle wrapped to (-pi, pi]."""
     if half[1] > half[0]:
-        half = half[::-1].copy()
-        angle += np.pi / 2
+        half, angle = half[::-1].copy(), float(angle) + np.pi / 2
     return center, float(np.arctan2(np.sin(angle), np.cos(angle))), half
+
+
+def extents_across(rel, half) -> np.ndarray:
+    """Half extents (..., 2) along the axes of a frame, of a box with half
+    extents half (..., 2) turned by rel (rad) from it: exact when rel is a
+    multiple of a quarter turn, the bounding box otherwise."""
+    cos, sin = np.abs(np.cos(rel)), np.abs(np.sin(rel))
+    half = np.asarray(half, float)
+    return np.stack([cos * half[..., 0] + sin * half[..., 1], sin * half[..., 0] + cos * half[..., 1]], axis=-1)
 
 
 def rotate(v: np.ndarray, angle) -> np.ndarray:
@@ -89,10 +107,7 @@ def overlap_share(c1, a1, h1, c2, a2, h2) -> np.ndarray:
     are (the mapper fits boxes to the wall direction); closed form, so every
     particle x candidate x room costs a few array operations."""
     d = to_box_frame(np.asarray(c1, float), np.asarray(c2, float), np.asarray(a2, float))
-    rel = np.asarray(a1, float) - np.asarray(a2, float)
-    cos, sin = np.abs(np.cos(rel)), np.abs(np.sin(rel))
-    h1 = np.asarray(h1, float)
-    e = np.stack([cos * h1[..., 0] + sin * h1[..., 1], sin * h1[..., 0] + cos * h1[..., 1]], axis=-1)
+    e = extents_across(np.asarray(a1, float) - np.asarray(a2, float), h1)
     h2 = np.asarray(h2, float)
     lo, hi = np.maximum(d - e, -h2), np.minimum(d + e, h2)
     inter = np.prod(np.maximum(hi - lo, 0.0), axis=-1)
@@ -113,8 +128,7 @@ def cut_off(center, angle: float, half, other, min_half: float = 0.3):
     if abs(np.sin(2.0 * rel)) > 0.1:
         return center, float(angle), half
     d = to_box_frame(oc, center, angle)
-    cos, sin = abs(np.cos(rel)), abs(np.sin(rel))
-    e = np.array([cos * oh[0] + sin * oh[1], sin * oh[0] + cos * oh[1]])
+    e = extents_across(rel, oh)
     lo, hi = -half, half.copy()
     if np.any(d + e <= lo) or np.any(d - e >= hi):
         return center, float(angle), half
@@ -126,11 +140,7 @@ def cut_off(center, angle: float, half, other, min_half: float = 0.3):
         return center, float(angle), half
     k, a, b = max(options, key=lambda o: (o[2] - o[1]) / (hi[o[0]] - lo[o[0]]))
     lo[k], hi[k] = a, b
-    center = center + rotate((lo + hi) / 2.0, angle)
-    half = (hi - lo) / 2.0
-    if half[1] > half[0]:
-        half, angle = half[::-1].copy(), float(angle) + np.pi / 2
-    return center, float(np.arctan2(np.sin(angle), np.cos(angle))), half
+    return box_of_extents(center, angle, lo, hi)
 
 
 def bound_side(center, angle: float, half, point, toward, margin: float = 0.05,
@@ -153,11 +163,7 @@ def bound_side(center, angle: float, half, point, toward, margin: float = 0.05,
     far = min(-half[k], near - min_depth)
     lo, hi = -half, half.copy()
     lo[k], hi[k] = sorted((s * near, s * far))
-    center = center + rotate((lo + hi) / 2.0, angle)
-    half = (hi - lo) / 2.0
-    if half[1] > half[0]:
-        half, angle = half[::-1].copy(), float(angle) + np.pi / 2
-    return center, float(np.arctan2(np.sin(angle), np.cos(angle))), half
+    return box_of_extents(center, angle, lo, hi)
 
 
 def segment_hits_box(a: np.ndarray, b: np.ndarray, center, angle, half, samples: int = 16) -> np.ndarray:

@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import wrap_angle
-from .geometry import (bound_side, box_from_points, box_gap, cut_off, overlap_share, rotate, signed_distance,
-                       to_box_frame)
+from .geometry import (bound_side, box_from_points, box_gap, cut_off, long_axis_first, overlap_share, rotate,
+                       signed_distance, to_box_frame)
 
 #: a sighted region's id is SIGHTED_ID_BASE + its order of sighting (0, 1, ...): above
 #: any node id (a node every 0.75 m: 375 km of driving) and below the hypotheses' 10^6
@@ -59,8 +59,9 @@ class ObservedRegion:
         self.center, self.angle, self.half = box_from_points(np.array(pts), pads, axis)
         if self.walls:
             self._within_walls()
-        for box in () if self.walls else keep_out:
-            self.center, self.angle, self.half = cut_off(self.center, self.angle, self.half, box)
+        else:
+            for box in keep_out:
+                self.center, self.angle, self.half = cut_off(self.center, self.angle, self.half, box)
         if self.entry is not None:
             x, y, yaw = self.entry
             self.center, self.angle, self.half = bound_side(
@@ -338,10 +339,7 @@ def sighted_box(tag_xy, chair_xy, half, axis: float | None, keep_out, clear_m: f
     if not ok.any():
         return None
     i = int(np.argmax(np.where(ok, halves.prod(axis=1), -1.0)))
-    center, h = centers[i], halves[i]
-    if h[1] > h[0]:
-        h, angle = h[::-1].copy(), angle + np.pi / 2
-    return center, float(np.arctan2(np.sin(angle), np.cos(angle))), h
+    return long_axis_first(centers[i], angle, halves[i])
 
 
 def _front_of(tag: np.ndarray, chair_xy, facing):
