@@ -289,3 +289,44 @@ def test_an_end_an_earlier_action_reached_is_not_chosen_again_so_a_policy_cannot
     # right after the two were reached, the lab; each of them chosen once before, or twice where
     # the first drive was cut at step_m
     assert chosen[:chosen.index(lab)].count(hall) <= 2 and chosen[:chosen.index(lab)].count(office) <= 2
+
+
+def test_the_policy_stops_only_inside_an_observed_region_of_the_target(world):
+    """A policy that always prefers stop, with the chair in the start office
+    inside a hypothesized kitchen in most of the belief: a hypothesis is
+    only where to look (the observer reports an office there), so the chair
+    drives on. In the true kitchen, which every sample has observed, it stops."""
+    import dataclasses
+
+    from procs.planner.belief import Belief, box, make_region
+    from procs.planner.follower import arrival_belief
+    from procs.planner.policy import BeliefPolicy, Decision
+
+    class StopAlways(BeliefPolicy):
+        def decide(self, actions, belief, step, behaviour, chair_xy):
+            costs = np.array([0.0 if a.kind == "stop" else 1.0 + a.length / 100 for a in actions])
+            return Decision(int(np.argmin(costs)), costs, np.zeros((len(actions), 0)))
+
+    x, y = world.start[:2]
+    observed = true_belief(world).samples[0]
+    hypothesis = make_region(900000, "kitchen", box(x - 1, y - 1, x + 1, y + 1), observed=False)
+    with_hyp = dataclasses.replace(observed, weight=0.7, regions={**observed.regions, 900000: hypothesis})
+    belief = Belief([with_hyp, dataclasses.replace(observed, weight=0.3)])
+    kitchen = next(r for r in world.regions if r.type == "kitchen")
+    kitchen_xy = kitchen.centroid
+    step = behaviour_from_strings(["navigate(type:kitchen)"]).steps[0]
+    assert arrival_belief(belief, step.target, np.array([x, y])) == 0.0
+    assert arrival_belief(belief, step.target, np.asarray(kitchen_xy)) == pytest.approx(1.0)
+
+    f = Follower("language", StopAlways(), params=FollowerParams())
+    f.set_grid(*_grid(world))
+    f.set_belief(belief)
+    f.set_pose(*world.start)
+    f.command("c1", behaviour_from_strings(["navigate(type:kitchen)"]), 0.0)
+    record = f.decide(1.0)
+    assert f.state == FOLLOWING and record.actions[record.chosen].kind != "stop"
+    assert record.costs[0] == 0.0          # the policy's own costs are what PLANNER_STATUS reports
+    f.set_pose(kitchen_xy[0], kitchen_xy[1], 0.0)
+    f.command("c2", behaviour_from_strings(["navigate(type:kitchen)"]), 2.0)
+    f.decide(3.0)
+    assert f.state == ARRIVED

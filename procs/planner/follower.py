@@ -12,7 +12,8 @@ chosen:
   frontier (exploration); once one does, the policy.
 
 A behaviour's steps run in order: navigate/traverse end when the chosen
-action is stop, turn ends when the heading is reached, stop ends the
+action is stop (the policy's stop counts only where most of the belief has
+the chair inside an observed region the step names: `arrival_belief`), turn ends when the heading is reached, stop ends the
 behaviour (arrived).
 
 Recovery (move_base's recovery behaviours, nav2's backup): a chair the
@@ -72,6 +73,8 @@ class FollowerParams:
                                      # the step brought the chair to (a memoryless policy swung between
                                      # two such ends 1.2 m apart in the start office for 250 s, po-01)
     arrive_depth_m: float = 1.4      # known_map: stop this far inside the target (odometry drifts)
+    stop_belief: float = 0.5         # language, no_language: stop only where at least this share of
+                                     # the belief has the chair inside an observed region the step names
     actions: ActionParams = field(default_factory=ActionParams)
 
 
@@ -236,7 +239,11 @@ class Follower:
                 ground(s, step.target, chair_xy) is not None for s in self.belief.samples):
             return _explore(actions)
         d = self.policy.decide(actions, self.belief, step, self.behaviour, chair_xy)
-        return d.index, d.costs, d.F
+        index = d.index
+        if actions[index].kind == "stop" and \
+                arrival_belief(self.belief, step.target, chair_xy) < self.params.stop_belief:
+            index = int(np.argmin(np.where([a.kind == "stop" for a in actions], np.inf, d.costs)))
+        return index, d.costs, d.F
 
     def _reachable(self, actions, now_s: float) -> list:
         """actions without those ending where the chair was just blocked (an
@@ -451,6 +458,22 @@ def _explore(actions) -> tuple | None:
         if np.isfinite(costs).any():
             return int(np.argmin(costs)), costs, None
     return None
+
+
+def arrival_belief(belief: Belief, ref, chair_xy) -> float:
+    """The share of the belief in which the chair stands inside an observed
+    region that ref names. The policy's stop is weighed over every sample,
+    hypotheses too, and stopped the chair inside hypothesized kitchens that
+    the observer, reporting a hallway there, had already contradicted (the
+    whole-corpus eval at cfbb637: 26 of language's 42 failures declared
+    arrival outside the goal, gen_01's "go to the kitchen" 11 m from it).
+    A hypothesis is only where to look; arriving is in a region seen."""
+    if ref is None:
+        return 1.0
+    w = np.asarray(belief.weights, float)
+    inside = [r is not None and r.observed and _depth(chair_xy, r.extent) > 0
+              for r in (ground(s, ref, chair_xy) for s in belief.samples)]
+    return float(w[inside].sum() / w.sum()) if w.sum() > 0 else 0.0
 
 
 def _depth(xy, poly) -> float:
