@@ -127,6 +127,27 @@ def test_obstacle_memory_keeps_a_jamb_the_scanners_no_longer_see():
     assert len(mem.xy) == 1                                  # one point per lattice cell
 
 
+def test_obstacle_memory_keeps_the_newest_point_of_each_cell_as_a_2d_unique_would():
+    """The memory's one-key-per-cell unique against np.unique over the (x, y)
+    cell pairs it replaced: the same points, in the same order, with
+    negative cells (odometry is centred on the start) and repeated scans."""
+    rng = np.random.default_rng(3)
+    mem = ObstacleMemory(keep_m=100.0, radius_m=2.0, cell_m=0.05)   # forgets only by distance here
+    ref = np.zeros((0, 2))
+    for k in range(6):
+        pose = (-0.3 * k, 0.2 * k, 0.4 * k)
+        scan = rng.uniform(-1.5, 1.5, (400, 2))
+        mem.add(scan, pose, float(k))
+        c, s = np.cos(pose[2]), np.sin(pose[2])
+        world = np.column_stack([pose[0] + c * scan[:, 0] - s * scan[:, 1], pose[1] + s * scan[:, 0] + c * scan[:, 1]])
+        xy = np.concatenate([world[np.hypot(*scan.T) < 2.0], ref])
+        xy = xy[np.hypot(xy[:, 0] - pose[0], xy[:, 1] - pose[1]) < 2.0]
+        _, first = np.unique(np.floor(xy / 0.05).astype(np.int64), axis=0, return_index=True)
+        ref = xy[first]
+        assert np.array_equal(mem.xy, ref)
+    assert len(ref) > 1000
+
+
 def _drive(follower, pose, seconds, dt=0.05):
     """Integrate the unicycle the follower commands; returns the poses."""
     poses = [pose.copy()]
