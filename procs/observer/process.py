@@ -20,6 +20,9 @@ from .tag_pose import face_normal_xy
 from .transforms import PoseHistory, RigidPose, scan_in_world
 
 MODES = ("images", "detections")
+#: the simulator publishes camera images only at full fidelity (DESIGN.md);
+#: below it, tag detections computed from geometry
+MODE_OF_FIDELITY = {"full": "images", "fast": "detections", "kinematic": "detections"}
 
 
 class _FrameSet:

@@ -38,7 +38,7 @@ from .truemap import Frame, true_belief, true_grid_msg, wall_grid
 
 MAX_TIME_S = 600.0
 MAX_TRAVEL_FACTOR = 10.0
-FIDELITIES = ("kinematic", "fast")
+FIDELITIES = ("kinematic", "fast", "full")
 
 # The other processes of the stack, by module and class (imported when an episode runs).
 SIMULATOR = ("sim.simulator", "Simulator")
@@ -215,7 +215,7 @@ def run_episode(world, direction, method: str, seed: int, fidelity: str = "kinem
     rng = np.random.default_rng(seed)
     log = EpisodeLog()
     with Composition(charge_compute=charge_compute) as comp:
-        if fidelity == "fast":
+        if fidelity in ("fast", "full"):
             # pybullet physics; the motor controller and the CAN driver on a private virtual CAN bus
             import can
             channel = f"rollout-{direction.id}-{seed}-{id(comp)}"
@@ -224,7 +224,8 @@ def run_episode(world, direction, method: str, seed: int, fidelity: str = "kinem
             comp.add(_class(CAN_DRIVER), can.Bus(interface="virtual", channel=channel))
         else:
             sim = comp.add(_class(SIMULATOR), world, start_pose=start, fidelity=fidelity, seed=seed)
-        comp.add(_class(OBSERVER), mode="detections")
+        # full: the simulator's rendered camera images, the AprilTag detector on them
+        comp.add(_class(OBSERVER), mode=_class((OBSERVER[0], "MODE_OF_FIDELITY"))[fidelity])
         if method == "known_map" or true_map:
             comp.add(KnownMapSource, world, frame)
         else:

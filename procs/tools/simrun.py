@@ -34,11 +34,11 @@ from pathlib import Path
 import numpy as np
 
 from .. import channels
+from ..observer.process import MODE_OF_FIDELITY
 from ..runtime import Bus, Process, WallClock, run_together
 from .say import make_command
 
 CONFIG = Path(__file__).resolve().parents[2] / "deploy" / "sim.pmd"
-FIDELITY_OBSERVER_MODE = {"full": "images", "fast": "detections", "kinematic": "detections"}
 MAX_TRAVEL_FACTOR = 10.0          # FORMATS.md: a run past 10 x shortest_m of travel is ended
 RESEND_S = 3.0                    # the command is re-sent until the stack acknowledges it
 MAX_RESTARTS = 3                  # a command respawned this often has failed the run
@@ -319,7 +319,7 @@ def run(args) -> int:
     run_dir = run_folder("logs")
     env = command_env(args.lcm_url or private_lcm_url(rng), run_dir)
     env.update(CHAIR_WORLD=str(world.path), CHAIR_METHOD=args.method, CHAIR_FIDELITY=args.fidelity,
-               CHAIR_OBSERVER_MODE=FIDELITY_OBSERVER_MODE[args.fidelity], CHAIR_SEED=str(args.seed),
+               CHAIR_OBSERVER_MODE=MODE_OF_FIDELITY[args.fidelity], CHAIR_SEED=str(args.seed),
                CHAIR_SIM_ARGS=f"--start {start[0]:.3f} {start[1]:.3f} {np.degrees(start[2]):.2f}",
                CHAIR_CAN_GROUP=args.can_group or private_can_group(rng))
     try:
