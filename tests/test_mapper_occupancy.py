@@ -219,16 +219,23 @@ def test_a_corridor_s_walls_across_are_where_the_lidar_saw_them(mapped):
 
 def test_a_corridor_runs_the_way_across_which_both_its_walls_are_seen(mapped):
     """Between doors the hallway runs along x, whichever of the two axes the
-    box proposes; in the office's doorway, across from the bathroom's door,
-    it cannot be told (the square box of a first node there once sent the
-    hallway through both rooms); nor in the office's doorway, whose jambs
-    are walls on both sides of the way through it."""
+    box proposes. Between the office's door and the bathroom's across from
+    it no wall is seen across at the chair, and the office and the bathroom
+    either side look like corridors across (walls within 3 m both ways): the
+    points along each axis tell, the hallway's two walls being the same
+    lines 1 to 2 m either way and the rooms' not (the square box of a first
+    node there once sent the hallway through both rooms; then the box stayed
+    square until the chair had passed both doors). In the office's doorway,
+    whose jambs are walls on both sides of the way through it, it cannot be
+    told."""
     _, grid, _ = mapped
-    for proposed in (0.0, np.pi / 2):
-        angle, walls = corridor_axis(grid, (3.2, 1.2), proposed)
-        assert abs(np.sin(angle)) < 1e-9 and np.isfinite(walls).all()
-    assert corridor_axis(grid, (2.0, 1.2), 0.0) is None
+    for xy in ((3.2, 1.2), (2.0, 1.2), (1.9, 0.9), (2.0, 1.6)):
+        for proposed in (0.0, np.pi / 2):
+            angle, walls = corridor_axis(grid, xy, proposed)
+            assert abs(np.sin(angle)) < 1e-9, (xy, proposed)
+            assert sorted(walls[:, 1]) == pytest.approx([0.05, 2.35], abs=0.12)
     assert corridor_axis(grid, (2.0, 2.45), 0.0) is None
+    assert corridor_axis(grid, (2.0, 2.45), np.pi / 2) is None
 
 
 def test_a_free_run_stops_where_the_space_opens_on_both_sides():

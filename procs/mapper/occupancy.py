@@ -268,7 +268,9 @@ def corridor_walls(grid: OccupancyGrid, xy, angle: float, max_m: float = 3.0) ->
     return out
 
 
-def corridor_axis(grid: OccupancyGrid, xy, angle: float, probe_m: float = 0.5) -> tuple[float, np.ndarray] | None:
+def corridor_axis(grid: OccupancyGrid, xy, angle: float, probe_m: float = 0.5,
+                  far_m: tuple = (1.0, 1.5, 2.0), min_width_m: float = 1.0, agree_m: float = 0.3,
+                  min_agree: int = 4) -> tuple[float, np.ndarray] | None:
     """Which way a corridor runs at xy, of angle (rad) and its perpendicular:
     the one across which grid sees both walls (corridor_walls) at xy and
     probe_m either way along it, with the walls at xy; None if neither or
@@ -278,7 +280,23 @@ def corridor_axis(grid: OccupancyGrid, xy, angle: float, probe_m: float = 0.5) -
     held the box that way (po-01: the hallway from y = -4.9 to 7.3, "the
     kitchen down the hallway" in the rooms beside the start). Standing in a
     doorway, its jambs are walls on both sides of the way through it, for
-    only a wall's thickness: hence the probes along."""
+    only a wall's thickness: hence the probes along.
+
+    Where neither axis has its walls at xy (the chair between two doors
+    facing each other across the corridor, where it stands right after
+    entering from a side room), the points far_m either way along each
+    axis are asked instead: a corridor's walls are the same two lines all
+    along it, so the axis across which at least min_agree of them see two
+    walls at least min_width_m apart (not the jambs of a doorway a probe
+    stands in) at the same offsets across, within agree_m, when the other
+    axis has fewer such points; the walls are those of the nearest. The
+    rooms either side of a corridor are no such pair of lines: across
+    paper_office's hallway the office and the bathroom are 3.8 and 1.9 m
+    wide, their walls 1.6 m apart in line. Without this the hallway's box
+    stayed the first node's 2 m square until the chair had driven past
+    both doors, and "the kitchen down the hallway" was placed all around
+    it: po-01 spent up to 40 s among the bathroom, the hallway's west end
+    and the start office (traced, seed 2)."""
     xy = np.asarray(xy, float)
     found = []
     for a in (angle, angle + np.pi / 2):
@@ -286,4 +304,19 @@ def corridor_axis(grid: OccupancyGrid, xy, angle: float, probe_m: float = 0.5) -
         walls = [corridor_walls(grid, xy + k * d, a) for k in (0.0, -1.0, 1.0)]
         if all(np.isfinite(w).all() for w in walls):
             found.append((a, walls[0]))
-    return found[0] if len(found) == 1 else None
+    if found:
+        return found[0] if len(found) == 1 else None
+    agreeing = []
+    for a in (angle, angle + np.pi / 2):
+        u, n = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
+        walls = [w for w in (corridor_walls(grid, xy + k * u, a) for m in far_m for k in (m, -m))
+                 if np.isfinite(w).all() and np.hypot(*(w[0] - w[1])) >= min_width_m]
+        off = np.array([(w - xy) @ n for w in walls]).reshape(-1, 2)
+        # for each probe, the probes whose two walls lie where its own do
+        same = (np.abs(off[:, None, :] - off[None, :, :]) <= agree_m).all(axis=2)
+        best = int(np.argmax(same.sum(axis=1))) if len(walls) else -1
+        agreeing.append((a, walls[best] if walls else None, int(same[best].sum()) if walls else 0))
+    (a0, w0, n0), (a1, w1, n1) = agreeing
+    if max(n0, n1) >= min_agree and n0 != n1:
+        return (a0, w0) if n0 > n1 else (a1, w1)
+    return None
