@@ -8,10 +8,11 @@ from chairlcm import behavior_set_t, behavior_t, semantic_map_t
 from procs.planner.actions import action_set
 from procs.planner.behaviour import behaviour_from_msg, behaviour_from_strings, parse_constraint, parse_step
 from procs.planner.belief import Belief, Region, Sample, belief_from_msg, belief_to_msg, box
-from procs.planner.features import D, FEATURE_NAMES, action_features, belief_moments
+from procs.planner.features import D, FEATURE_NAMES, action_features, belief_moments, feature_names
 from procs.planner.gridplan import distances_from, nearest_free_cell, planning_grid
-from procs.planner.learning import (Demo, LearnParams, agreement, hinge_loss, load_demos, loss_augmented_action,
-                                    margins, mean_loss, mean_regret, save_demos, subgradient, train_max_margin)
+from procs.planner.learning import (TOWARD_TARGET, Demo, LearnParams, agreement, hinge_loss, load_demos,
+                                    loss_augmented_action, margins, mean_loss, mean_regret, nonneg_mask,
+                                    save_demos, subgradient, train_max_margin)
 from procs.planner.policy import BeliefPolicy
 from procs.planner.scenes import hypothesis_belief
 from procs.planner.truemap import true_grid_msg
@@ -167,6 +168,38 @@ def test_subgradient_matches_loss_and_learning_recovers_expert():
     assert agreement(W_fit, demos) >= 0.9
     W_again, _, _ = train_max_margin(demos, np.zeros(3 * D), params, np.random.default_rng(0))
     assert np.array_equal(W_fit, W_again)                    # deterministic under a seed
+
+
+def test_the_weights_of_the_distances_to_the_target_are_kept_nonnegative():
+    # An expert that always takes the action ending farthest from the target
+    # (as paper_office's did, its kitchen beyond the hypotheses) teaches the
+    # free learner a negative weight on the expected end distance; the
+    # projected one keeps it at 0 and still fits the rest (the length, which
+    # the expert weighs twice as much).
+    names = feature_names(3)
+    col = {n: i for i, n in enumerate(names)}
+    rng = np.random.default_rng(4)
+    demos = []
+    for _ in range(80):
+        F = np.zeros((5, 3 * D))
+        F[:, col["M1.d_end"]] = rng.uniform(0, 2, 5)
+        F[:, col["M2.d_end"]] = rng.uniform(0, 1, 5)
+        F[:, col["M1.length"]] = rng.uniform(0, 2, 5)
+        score = 2 * F[:, col["M1.length"]] - F[:, col["M1.d_end"]] - F[:, col["M2.d_end"]]
+        demos.append(Demo(F, int(np.argmin(score))))
+    free, _, _ = train_max_margin(demos, np.zeros(3 * D), LearnParams(epochs=20), np.random.default_rng(0))
+    kept, _, _ = train_max_margin(demos, np.zeros(3 * D), LearnParams(epochs=20, nonneg=TOWARD_TARGET),
+                                  np.random.default_rng(0), names=names)
+    assert free[col["M1.d_end"]] < -0.1 and free[col["M2.d_end"]] < -0.1
+    mask = nonneg_mask(names, TOWARD_TARGET)
+    assert mask.sum() == 8 and (kept[mask] >= 0).all()
+    assert kept[col["M1.length"]] > 1.0                      # the free part is still learned
+    assert agreement(kept, demos) > 0.5 > 1 / 5
+    with pytest.raises(ValueError, match="names"):
+        train_max_margin(demos, np.zeros(3 * D), LearnParams(epochs=1, nonneg=TOWARD_TARGET),
+                         np.random.default_rng(0))
+    with pytest.raises(ValueError, match="'M1.d_far'"):
+        nonneg_mask(names, ("M1.d_far",))
 
 
 def twin_demos(rng, n=200):

@@ -12,7 +12,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from .learning import LearnParams
+from .learning import TOWARD_TARGET, LearnParams
 from .policy import DEFAULT_WEIGHTS
 
 
@@ -37,6 +37,10 @@ def add_arguments(parser):
     t.add_argument("--regret-scale", type=float, default=LearnParams.regret_scale_m, metavar="M",
                    help="cost-sensitive margin min(1, regret / M) (learning.py); 0: the paper's 0/1 margin "
                         "(default %(default)s)")
+    t.add_argument("--toward-target", action="store_true",
+                   help="keep the weights of the distances to the step's target (learning.TOWARD_TARGET) >= 0, "
+                        "so that no cost falls as an action ends farther from it (default: every weight free, "
+                        "as the paper)")
     t.add_argument("--save-demos", metavar="FILE.npz",
                    help="also write the aggregate of labelled states after each iteration "
                         "(retrain from it with --demos)")
@@ -80,7 +84,8 @@ def run(args) -> int:
     params = DaggerParams(iterations=args.iterations, beta0=args.beta0, decay=args.decay,
                           fidelity=args.fidelity, particles=args.particles, max_time_s=args.max_time,
                           learn=LearnParams(lam=args.lam, alpha0=args.alpha0, gamma=args.gamma, epochs=args.epochs,
-                                            regret_scale_m=args.regret_scale))
+                                            regret_scale_m=args.regret_scale,
+                                            **({"nonneg": TOWARD_TARGET} if args.toward_target else {})))
     extra = {"language_model_dir": args.language_model} if args.language_model else {}
     if args.true_map:
         extra["true_map"] = True

@@ -18,7 +18,7 @@ from tqdm import tqdm
 
 from ..tools.workers import in_workers
 from .expert import Expert
-from .features import D
+from .features import D, feature_names
 from .learning import LearnParams, agreement, mean_loss, mean_regret, train_max_margin
 from .policy import BeliefPolicy
 
@@ -79,7 +79,7 @@ def dagger(directions, worlds: dict, params: DaggerParams, seed: int, run_episod
     t = 0
     demos, history = list(demos), []
     if demos and not params.iterations:
-        W, curve, t = train_max_margin(demos, W, params.learn, rng, t)
+        W, curve, t = train_max_margin(demos, W, params.learn, rng, t, feature_names(params.K))
         history.append(_stats(0, 0.0, 0, 0.0, 0, 0, demos, W, params.learn, curve))
     episode = partial(_episode, run_episode, episode_kw)
     for it in range(params.iterations):
@@ -97,7 +97,7 @@ def dagger(directions, worlds: dict, params: DaggerParams, seed: int, run_episod
         new = [demo for run in runs for demo in run["demos"]]     # in direction order, whatever finished first
         demos.extend(new)
         successes = sum(r["success"] for r in runs)
-        W, curve, t = train_max_margin(demos, W, params.learn, rng, t)
+        W, curve, t = train_max_margin(demos, W, params.learn, rng, t, feature_names(params.K))
         history.append(_stats(it + 1, beta, len(directions), successes / max(len(directions), 1),
                               len(new), sum(r.get("misled_states", 0) for r in runs), demos, W, params.learn, curve))
         if after_iteration is not None:

@@ -16,10 +16,29 @@ l_xa = min(1, regret_a / regret_scale_m). An action nearly as good as a*
 (two places 1.5 m apart on the way) then needs almost no margin, where the
 0/1 margin demands that the policy separate them by 1 like any bad action;
 regret_scale_m = 0 is the paper's 0/1 margin.
+
+With LearnParams.nonneg = TOWARD_TARGET (`chair planner train
+--toward-target`) the step is projected, W <- max(W, 0) on those weights:
+the cost of an action may then not fall as its end lies farther from the
+step's target in expectation (the first moment of d_end and d_delta) or
+less certainly (their second moment: risk aversion). Left free, the
+learner fits negative weights there from paper_office's directions, whose
+hypotheses sit nearer than the true kitchen, and the policy prefers to
+drive away from where the belief puts the target (traced in stata_lobby,
+README). Projected subgradient descent keeps the objective convex (the
+feasible set is a convex cone), as Ratliff et al. keep MMP's costs
+positive. Weights trained so did no better over the corpus: not the
+committed ones (README, "Weights that never reward driving away").
 """
 from dataclasses import dataclass
 
 import numpy as np
+
+from .features import FEATURE_NAMES
+
+# the weights that must not be negative (LearnParams.nonneg): the first two
+# moments of the distances from the action's end to the step's target
+TOWARD_TARGET = tuple(f"M{k}.{n}" for k in (1, 2) for n in ("d_end", "d_delta", "obs_d_end", "obs_d_delta"))
 
 
 @dataclass
@@ -36,6 +55,18 @@ class LearnParams:
     gamma: float = 0.5     # alpha_t = alpha0 / t^gamma
     epochs: int = 30
     regret_scale_m: float = 2.0   # cost-sensitive margin min(1, regret / scale); 0: the 0/1 margin
+    nonneg: tuple = ()            # weights kept >= 0 ("M1.d_end", ...; TOWARD_TARGET); (): every weight free
+
+
+def nonneg_mask(names, nonneg) -> np.ndarray:
+    """Which of the weights (named as feature_names(K) names them) nonneg keeps
+    >= 0; a moment beyond K is simply absent. ValueError on a name that is
+    no moment of a feature."""
+    for n in nonneg:
+        moment, _, base = n.partition(".")
+        if not (moment[:1] == "M" and moment[1:].isdigit() and base in FEATURE_NAMES):
+            raise ValueError(f"nonneg weight {n!r} is not a moment of a feature (e.g. 'M1.d_end')")
+    return np.isin(np.asarray(names), list(nonneg))
 
 
 def margins(demo: Demo, regret_scale_m: float = 0.0) -> np.ndarray:
@@ -109,17 +140,26 @@ def load_demos(path) -> list:
 
 
 def train_max_margin(demos, W0: np.ndarray, params: LearnParams, rng: np.random.Generator,
-                     t0: int = 0) -> tuple:
-    """Stochastic subgradient descent over the demonstrations in rng's order.
+                     t0: int = 0, names=None) -> tuple:
+    """Stochastic subgradient descent over the demonstrations in rng's order,
+    projected onto W >= 0 on the weights params.nonneg names (names: the
+    weights' names, feature_names(K); needed when params.nonneg is not empty).
 
     Returns (W, per-epoch objective, t): the step counter t carries on across
     DAgger iterations so the step size keeps shrinking."""
     W = np.asarray(W0, float).copy()
+    if params.nonneg and names is None:
+        raise ValueError("train_max_margin: params.nonneg names weights, so the weights' names are needed")
+    keep = nonneg_mask(names, params.nonneg) if params.nonneg else np.zeros(len(W), bool)
+    if len(keep) != len(W):
+        raise ValueError(f"train_max_margin: {len(keep)} weight names for {len(W)} weights")
+    W[keep] = np.maximum(W[keep], 0.0)
     t = t0
     curve = []
     for _ in range(params.epochs):
         for i in rng.permutation(len(demos)):
             t += 1
             W -= params.alpha0 / t ** params.gamma * subgradient(W, demos[i], params.lam, params.regret_scale_m)
+            W[keep] = np.maximum(W[keep], 0.0)
         curve.append(mean_loss(W, demos, params.lam, params.regret_scale_m))
     return W, curve, t
