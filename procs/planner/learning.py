@@ -26,8 +26,8 @@ learner fits negative weights there from paper_office's directions, whose
 hypotheses sit nearer than the true kitchen, and the policy prefers to
 drive away from where the belief puts the target (traced in stata_lobby,
 README). Projected subgradient descent keeps the objective convex (the
-feasible set is a convex cone), as Ratliff et al. keep MMP's costs
-positive. Weights trained so did no better over the corpus: not the
+feasible set is a convex cone), the way maximum margin planning can be
+held to positive costs. Weights trained so did no better over the corpus: not the
 committed ones (README, "Weights that never reward driving away").
 """
 from dataclasses import dataclass
