@@ -8,7 +8,7 @@ setup:
 # The main job on the default world. known_map until the learned language
 # policy reaches the kitchen (procs/planner/model/README.md).
 demo: setup
-	$(VENV)/bin/chair sim "go to the kitchen that is down the hallway" --method known_map
+	$(VENV)/bin/chair sim "go to the kitchen that is down the hallway"
 
 test: setup
 	$(VENV)/bin/python -m pytest

@@ -53,14 +53,16 @@ def sim_cmd(tmp_path, lcm_url, *extra):
                     "--log", str(tmp_path / "run.lcmlog"), *extra]
 
 
-def test_chair_sim_known_map_reaches_the_kitchen(tmp_path, lcm_url, spawn):
+@pytest.mark.parametrize("method", ["language", "known_map"])
+def test_chair_sim_reaches_the_kitchen(tmp_path, lcm_url, spawn, method):
     """The whole stack as real processes (sim, CAN driver, observer, mapper,
-    language, planner) follows the direction to the kitchen. known_map: the
-    learned `language` policy does not yet leave the office in this world
-    (see the closing note), so CI checks the stack's plumbing with the method
-    that grounds the command in the true map."""
+    language, planner) follows the direction to the kitchen: with the
+    learned belief-space policy over the mapper's distribution (`language`,
+    chair sim's default; 8 of 8 seeds arrived at 25 to 29 m, full and fast,
+    on 22 Dec), and with the true map given (`known_map`: KnownMapSource
+    published by the harness instead of the mapping group)."""
     try:
-        p = spawn(sim_cmd(tmp_path, lcm_url, "--method", "known_map", "--timeout", "240"), stdout=subprocess.PIPE,
+        p = spawn(sim_cmd(tmp_path, lcm_url, "--method", method, "--timeout", "240"), stdout=subprocess.PIPE,
                   stderr=subprocess.STDOUT, text=True)
         out, _ = p.communicate(timeout=380)
         assert p.returncode == 0, out[-4000:]
