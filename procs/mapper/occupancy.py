@@ -311,11 +311,14 @@ def corridor_axis(grid: OccupancyGrid, xy, angle: float, probe_m: float = 0.5,
         u, n = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
         walls = [w for w in (corridor_walls(grid, xy + k * u, a) for m in far_m for k in (m, -m))
                  if np.isfinite(w).all() and np.hypot(*(w[0] - w[1])) >= min_width_m]
-        off = np.array([(w - xy) @ n for w in walls]).reshape(-1, 2)
-        # for each probe, the probes whose two walls lie where its own do
-        same = (np.abs(off[:, None, :] - off[None, :, :]) <= agree_m).all(axis=2)
-        best = int(np.argmax(same.sum(axis=1))) if len(walls) else -1
-        agreeing.append((a, walls[best] if walls else None, int(same[best].sum()) if walls else 0))
+        if not walls:
+            agreeing.append((a, None, 0))
+            continue
+        off = np.array([(w - xy) @ n for w in walls])
+        # for each probe, how many probes' two walls lie where its own do
+        agree = (np.abs(off[:, None, :] - off[None, :, :]) <= agree_m).all(axis=2).sum(axis=1)
+        best = int(np.argmax(agree))
+        agreeing.append((a, walls[best], int(agree[best])))
     (a0, w0, n0), (a1, w1, n1) = agreeing
     if max(n0, n1) >= min_agree and n0 != n1:
         return (a0, w0) if n0 > n1 else (a1, w1)

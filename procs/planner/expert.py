@@ -18,7 +18,7 @@ import numpy as np
 from sim.geometry import distance_to_boundary
 
 from .belief import Belief
-from .features import ARRIVE_DEPTH_M, ground
+from .features import ARRIVE_DEPTH_M, ground, grounded_share
 from .gridplan import distances_from
 from .truemap import floor_planning_grid
 
@@ -127,14 +127,11 @@ class Expert:
                 return 0.0
             target = gid
         region = self.world.region_by_id(target)
-        wrong = 0.0
-        for s, p in zip(belief.samples, belief.weights):
-            r = ground(s, step.target, chair_xy_local)
-            if r is not None and r.observed:
-                x, y = to_world(r.center)
-                if not region.contains(x, y) and distance_to_boundary((x, y), region.polygon) > 1.0:
-                    wrong += p
-        return wrong / max(float(np.sum(belief.weights)), 1e-12)
+
+        def elsewhere(r) -> bool:
+            x, y = to_world(r.center)
+            return not region.contains(x, y) and distance_to_boundary((x, y), region.polygon) > 1.0
+        return grounded_share(belief, step.target, chair_xy_local, lambda r: r.observed and elsewhere(r))
 
     def judge(self, actions, chair_xy, step, belief: Belief, final: bool) -> tuple:
         """(the expert's action, every action's regret in m).

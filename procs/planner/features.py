@@ -70,6 +70,17 @@ def ground(sample, ref: ObjectRef, chair_xy):
     return min(matches, key=lambda r: float(np.hypot(*(r.center - chair_xy))))
 
 
+def grounded_share(belief: Belief, ref: ObjectRef | None, chair_xy, holds) -> float:
+    """The weight of the map samples in which the region ref names (ground)
+    exists and holds(region) is true."""
+    share = 0.0
+    for s, p in zip(belief.samples, belief.weights):
+        r = ground(s, ref, chair_xy)
+        if r is not None and holds(r):
+            share += p
+    return float(share)
+
+
 def landmark_table(belief: Belief, ref: ObjectRef | None, chair_xy) -> LandmarkTable:
     polys, keys = [_FAR], {}
     known = {}                 # id(region) -> (observed, area, polygon): samples share Region objects

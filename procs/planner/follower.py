@@ -13,8 +13,8 @@ chosen:
 
 A behaviour's steps run in order: navigate/traverse end when the chosen
 action is stop (the policy's stop counts only where most of the belief has
-the chair inside an observed region the step names: `arrival_belief`), turn ends when the heading is reached, stop ends the
-behaviour (arrived).
+the chair inside an observed region the step names: `arrival_belief`),
+turn ends when the heading is reached, stop ends the behaviour (arrived).
 
 Recovery (move_base's recovery behaviours, nav2's backup): a chair the
 controller holds blocked for blocked_s backs out the way it came (the trail
@@ -32,7 +32,7 @@ from .actions import Action, ActionParams, action_set
 from .behaviour import Behaviour
 from .belief import Belief
 from .controller import ControlParams, ObstacleMemory, backout_command, sweep_clear, track
-from .features import ground
+from .features import ground, grounded_share
 from .geometry import distance_to_boundaries, points_in_polygons, truncate_path
 from .gridplan import PlanningGrid, distances_from, nearest_free_cell, planning_grid
 from .policy import BeliefPolicy
@@ -470,10 +470,7 @@ def arrival_belief(belief: Belief, ref, chair_xy) -> float:
     A hypothesis is only where to look; arriving is in a region seen."""
     if ref is None:
         return 1.0
-    w = np.asarray(belief.weights, float)
-    inside = [r is not None and r.observed and _depth(chair_xy, r.extent) > 0
-              for r in (ground(s, ref, chair_xy) for s in belief.samples)]
-    return float(w[inside].sum() / w.sum()) if w.sum() > 0 else 0.0
+    return grounded_share(belief, ref, chair_xy, lambda r: r.observed and _depth(chair_xy, r.extent) > 0)
 
 
 def _depth(xy, poly) -> float:

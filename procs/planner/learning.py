@@ -150,16 +150,18 @@ def train_max_margin(demos, W0: np.ndarray, params: LearnParams, rng: np.random.
     W = np.asarray(W0, float).copy()
     if params.nonneg and names is None:
         raise ValueError("train_max_margin: params.nonneg names weights, so the weights' names are needed")
-    keep = nonneg_mask(names, params.nonneg) if params.nonneg else np.zeros(len(W), bool)
-    if len(keep) != len(W):
-        raise ValueError(f"train_max_margin: {len(keep)} weight names for {len(W)} weights")
-    W[keep] = np.maximum(W[keep], 0.0)
+    keep = nonneg_mask(names, params.nonneg) if params.nonneg else None
+    if keep is not None:
+        if len(keep) != len(W):
+            raise ValueError(f"train_max_margin: {len(keep)} weight names for {len(W)} weights")
+        W[keep] = np.maximum(W[keep], 0.0)
     t = t0
     curve = []
     for _ in range(params.epochs):
         for i in rng.permutation(len(demos)):
             t += 1
             W -= params.alpha0 / t ** params.gamma * subgradient(W, demos[i], params.lam, params.regret_scale_m)
-            W[keep] = np.maximum(W[keep], 0.0)
+            if keep is not None:
+                W[keep] = np.maximum(W[keep], 0.0)
         curve.append(mean_loss(W, demos, params.lam, params.regret_scale_m))
     return W, curve, t
