@@ -322,6 +322,7 @@ def test_the_policy_stops_only_inside_an_observed_region_of_the_target(world):
     from procs.planner.belief import Belief, box, make_region
     from procs.planner.follower import arrival_belief
     from procs.planner.policy import BeliefPolicy, Decision
+    from procs.planner.truemap import region_ids
 
     class StopAlways(BeliefPolicy):
         def decide(self, actions, belief, step, behaviour, chair_xy):
@@ -331,7 +332,10 @@ def test_the_policy_stops_only_inside_an_observed_region_of_the_target(world):
     x, y = world.start[:2]
     observed = true_belief(world).samples[0]
     hypothesis = make_region(900000, "kitchen", box(x - 1, y - 1, x + 1, y + 1), observed=False)
-    with_hyp = dataclasses.replace(observed, weight=0.7, regions={**observed.regions, 900000: hypothesis})
+    # placed ("the kitchen next to the hallway", the hallway seen), so the policy is asked
+    hall = region_ids(world)["hall_1"]
+    with_hyp = dataclasses.replace(observed, weight=0.7, regions={**observed.regions, 900000: hypothesis},
+                                   edges=[*observed.edges, (900000, hall, "next_to")])
     belief = Belief([with_hyp, dataclasses.replace(observed, weight=0.3)])
     kitchen = next(r for r in world.regions if r.type == "kitchen")
     kitchen_xy = kitchen.centroid
@@ -351,3 +355,50 @@ def test_the_policy_stops_only_inside_an_observed_region_of_the_target(world):
     f.command("c2", behaviour_from_strings(["navigate(type:kitchen)"]), 2.0)
     f.decide(3.0)
     assert f.state == ARRIVED
+
+
+def test_language_explores_until_a_relation_places_the_target_against_a_seen_region(world):
+    """"Go to the kitchen" with no kitchen seen: the hypotheses are drawn
+    anywhere around the chair, so the policy is not asked; the chair explores
+    (the nearest frontier, as no_language does). When the hypothesis is
+    related ("down") to the hallway the chair has seen, the policy chooses;
+    a relation to a hypothesized hallway does not place it."""
+    import dataclasses
+
+    from procs.planner.belief import Belief, box, make_region
+    from procs.planner.features import grounded_share, placed
+    from procs.planner.policy import BeliefPolicy, Decision
+    from procs.planner.truemap import region_ids
+
+    class TowardHypothesis(BeliefPolicy):
+        def decide(self, actions, belief, step, behaviour, chair_xy):
+            costs = np.array([0.0 if a.region_id == 900000 else 1.0 + a.length / 100 for a in actions])
+            return Decision(int(np.argmin(costs)), costs, np.zeros((len(actions), 0)))
+
+    hall = region_ids(world)["hall_1"]
+    observed = true_belief(world).samples[0]
+    seen = {rid: r for rid, r in observed.regions.items() if r.type != "kitchen"}
+    x, y = world.start[:2]
+    kitchen = make_region(900000, "kitchen", box(x - 6, y - 2, x - 4, y + 2), observed=False)
+    alone = dataclasses.replace(observed, regions={**seen, 900000: kitchen}, edges=[])
+    related = dataclasses.replace(alone, edges=[(900000, hall, "down")])
+    hall_hyp = make_region(900001, "hallway", box(x - 9, y - 1, x - 7, y + 1), observed=False)
+    to_hypothesis = dataclasses.replace(alone, regions={**alone.regions, 900001: hall_hyp},
+                                        edges=[(900000, 900001, "down")])
+    step = behaviour_from_strings(["navigate(type:kitchen)"]).steps[0]
+    share = {name: grounded_share(Belief([s]), step.target, np.array([x, y]), placed)
+             for name, s in (("alone", alone), ("related", related), ("to_hypothesis", to_hypothesis))}
+    assert share == {"alone": 0.0, "related": 1.0, "to_hypothesis": 0.0}
+
+    frontiers = [(x + 1.5, y - 1.0), (x - 3.0, y + 3.0)]
+    chosen = {}
+    for name, sample in (("alone", alone), ("related", related)):
+        f = Follower("language", TowardHypothesis(), params=FollowerParams())
+        f.set_grid(*_grid(world), frontiers=frontiers)
+        f.set_belief(Belief([sample]))
+        f.set_pose(*world.start)
+        f.command("c1", behaviour_from_strings(["navigate(type:kitchen)"]), 0.0)
+        record = f.decide(1.0)
+        chosen[name] = record.actions[record.chosen]
+    assert chosen["alone"].kind == "frontier" and np.allclose(chosen["alone"].end, frontiers[0], atol=0.3)
+    assert chosen["related"].region_id == 900000

@@ -131,7 +131,7 @@ class Expert:
         def elsewhere(r) -> bool:
             x, y = to_world(r.center)
             return not region.contains(x, y) and distance_to_boundary((x, y), region.polygon) > 1.0
-        return grounded_share(belief, step.target, chair_xy_local, lambda r: r.observed and elsewhere(r))
+        return grounded_share(belief, step.target, chair_xy_local, lambda r, _: r.observed and elsewhere(r))
 
     def judge(self, actions, chair_xy, step, belief: Belief, final: bool) -> tuple:
         """(the expert's action, every action's regret in m).

@@ -72,13 +72,29 @@ def ground(sample, ref: ObjectRef, chair_xy):
 
 def grounded_share(belief: Belief, ref: ObjectRef | None, chair_xy, holds) -> float:
     """The weight of the map samples in which the region ref names (ground)
-    exists and holds(region) is true."""
+    exists and holds(region, sample) is true."""
     share = 0.0
     for s, p in zip(belief.samples, belief.weights):
         r = ground(s, ref, chair_xy)
-        if r is not None and holds(r):
+        if r is not None and holds(r, s):
             share += p
     return float(share)
+
+
+def placed(region, sample) -> bool:
+    """Whether the map says where region is: it was observed, or it is a
+    hypothesis that a relation of the direction places against an observed
+    region ("the kitchen down the hallway", once a hallway is seen). A
+    hypothesis with neither is language's "a kitchen exists" alone, drawn
+    anywhere in the unknown space around where the command was given."""
+    if region.observed:
+        return True
+    for a, b, relation in sample.edges:
+        if relation != "transition" and region.id in (a, b):
+            other = sample.region(b if a == region.id else a)
+            if other is not None and other.observed:
+                return True
+    return False
 
 
 def landmark_table(belief: Belief, ref: ObjectRef | None, chair_xy) -> LandmarkTable:

@@ -5,7 +5,9 @@ obstacles; it decides (policy argmin over A_t, eq. (15)) and controls (pure
 pursuit). The three methods of DESIGN.md differ only in how an action is
 chosen:
 
-- `language`: the belief-space policy over the map distribution;
+- `language`: the belief-space policy over the map distribution, once most
+  of it places the step's target (`features.placed`: observed, or related
+  to an observed region); until then the nearest frontier, as no_language;
 - `known_map`: the true map is given; the step's target is grounded in it
   and the chair takes the shortest path into it, then stops;
 - `no_language`: while no map sample holds the step's target, the nearest
@@ -32,7 +34,7 @@ from .actions import Action, ActionParams, action_set
 from .behaviour import Behaviour
 from .belief import Belief
 from .controller import ControlParams, ObstacleMemory, backout_command, sweep_clear, track
-from .features import ground, grounded_share
+from .features import ground, grounded_share, placed
 from .geometry import distance_to_boundaries, points_in_polygons, truncate_path
 from .gridplan import PlanningGrid, distances_from, nearest_free_cell, planning_grid
 from .policy import BeliefPolicy
@@ -73,6 +75,8 @@ class FollowerParams:
                                      # the step brought the chair to (a memoryless policy swung between
                                      # two such ends 1.2 m apart in the start office for 250 s, po-01)
     arrive_depth_m: float = 1.4      # known_map: stop this far inside the target (odometry drifts)
+    placed_belief: float = 0.5       # language: explore as no_language does until this share of the
+                                     # belief has the step's target observed or related to an observed region
     stop_belief: float = 0.5         # language, no_language: stop only where at least this share of
                                      # the belief has the chair inside an observed region the step names
     actions: ActionParams = field(default_factory=ActionParams)
@@ -237,6 +241,9 @@ class Follower:
             return int(np.argmin(costs)), costs, None
         if self.method == "no_language" and not any(
                 ground(s, step.target, chair_xy) is not None for s in self.belief.samples):
+            return _explore(actions)
+        if self.method == "language" and \
+                grounded_share(self.belief, step.target, chair_xy, placed) < self.params.placed_belief:
             return _explore(actions)
         d = self.policy.decide(actions, self.belief, step, self.behaviour, chair_xy)
         index = d.index
@@ -470,7 +477,7 @@ def arrival_belief(belief: Belief, ref, chair_xy) -> float:
     A hypothesis is only where to look; arriving is in a region seen."""
     if ref is None:
         return 1.0
-    return grounded_share(belief, ref, chair_xy, lambda r: r.observed and _depth(chair_xy, r.extent) > 0)
+    return grounded_share(belief, ref, chair_xy, lambda r, _: r.observed and _depth(chair_xy, r.extent) > 0)
 
 
 def _depth(xy, poly) -> float:
