@@ -5,8 +5,8 @@ VENV := .venv
 setup:
 	./deploy/setup.sh
 
-# The main job on the default world. known_map until the learned language
-# policy reaches the kitchen (procs/planner/model/README.md).
+# The main job on the default world, with chair sim's defaults (the
+# language method at full fidelity).
 demo: setup
 	$(VENV)/bin/chair sim "go to the kitchen that is down the hallway"
 
